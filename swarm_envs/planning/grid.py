@@ -1,0 +1,130 @@
+"""The grid graph that every search, distance map and the environment agree on.
+
+One definition keeps the planners honest: a path they return is a path the environment
+accepts. Cells are ``(row, col)``; a cell is a vertex when it is not blocked. Edges join a
+cell to its 4 or 8 neighbours with the thesis' Euclidean weights (eq. 3.2): 1 for a straight
+move, sqrt(2) for a diagonal one. With ``corner_cutting=False`` (the default, MovingAI's
+octile rule) a diagonal move also needs both orthogonal cells it passes between to be free,
+so a robot never squeezes past the corner of an obstacle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from swarm_envs import actions
+
+
+@dataclass(frozen=True, eq=False)
+class GridGraph:
+    """A 4- or 8-connected grid with blocked cells; immutable, cheap to derive variants from."""
+
+    blocked: np.ndarray
+    connectivity: int = 8
+    corner_cutting: bool = False
+    _masks: np.ndarray | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        blocked = np.ascontiguousarray(self.blocked, dtype=bool)
+        if blocked.ndim != 2 or blocked.size == 0:
+            raise ValueError(f"blocked must be a non-empty 2-D array, got shape {blocked.shape}")
+        blocked.setflags(write=False)
+        object.__setattr__(self, "blocked", blocked)
+        actions.deltas(self.connectivity)  # validates the connectivity
+
+    @classmethod
+    def from_world(cls, world, connectivity: int = 8, corner_cutting: bool = False) -> GridGraph:
+        return cls(world.obstacles, connectivity=connectivity, corner_cutting=corner_cutting)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.blocked.shape  # type: ignore[return-value]
+
+    @property
+    def deltas(self) -> np.ndarray:
+        """Move deltas without the wait action, in action-table order (action k+1 = row k)."""
+        return actions.deltas(self.connectivity)[1:]
+
+    @property
+    def costs(self) -> np.ndarray:
+        return actions.move_costs(self.connectivity)[1:]
+
+    def with_blocked(self, cells: Iterable[tuple[int, int]] | np.ndarray) -> GridGraph:
+        """A copy with extra cells blocked (the controller's 'collision cell as an obstacle')."""
+        cells = np.asarray(list(cells) if not isinstance(cells, np.ndarray) else cells, dtype=np.int64)
+        blocked = self.blocked.copy()
+        if cells.size:
+            cells = cells.reshape(-1, 2)
+            inside = (cells[:, 0] >= 0) & (cells[:, 0] < blocked.shape[0])
+            inside &= (cells[:, 1] >= 0) & (cells[:, 1] < blocked.shape[1])
+            blocked[cells[inside, 0], cells[inside, 1]] = True
+        return GridGraph(blocked, self.connectivity, self.corner_cutting)
+
+    def in_bounds(self, cell) -> bool:
+        r, c = int(cell[0]), int(cell[1])
+        return 0 <= r < self.blocked.shape[0] and 0 <= c < self.blocked.shape[1]
+
+    def is_free(self, cell) -> bool:
+        return self.in_bounds(cell) and not self.blocked[int(cell[0]), int(cell[1])]
+
+    def move_allowed(self, cell, delta) -> bool:
+        """Whether a single move from ``cell`` by ``delta`` stays on free cells and obeys the corner rule."""
+        r, c = int(cell[0]), int(cell[1])
+        dr, dc = int(delta[0]), int(delta[1])
+        if not self.is_free((r + dr, c + dc)):
+            return False
+        if dr != 0 and dc != 0 and not self.corner_cutting:
+            return self.is_free((r + dr, c)) and self.is_free((r, c + dc))
+        return True
+
+    def neighbors(self, cell) -> list[tuple[tuple[int, int], float]]:
+        """Reachable neighbours of a cell with their edge weights (readable reference, not a hot path)."""
+        r, c = int(cell[0]), int(cell[1])
+        out = []
+        for (dr, dc), w in zip(self.deltas, self.costs):
+            if self.move_allowed((r, c), (dr, dc)):
+                out.append(((r + int(dr), c + int(dc)), float(w)))
+        return out
+
+    def move_masks(self) -> np.ndarray:
+        """``(H, W, n_moves)`` bool: which moves (action-table order, wait excluded) each cell allows.
+
+        Computed once per graph with array shifts; the environment's action masks and the
+        vectorized searches read it instead of re-testing the corner rule per move.
+        """
+        if self._masks is not None:
+            return self._masks
+        h, w = self.blocked.shape
+        free = np.zeros((h + 2, w + 2), dtype=bool)
+        free[1:-1, 1:-1] = ~self.blocked
+
+        def shifted(dr: int, dc: int) -> np.ndarray:
+            return free[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
+
+        masks = np.zeros((h, w, len(self.deltas)), dtype=bool)
+        for k, (dr, dc) in enumerate(self.deltas):
+            ok = shifted(int(dr), int(dc)) & ~self.blocked
+            if dr != 0 and dc != 0 and not self.corner_cutting:
+                ok &= shifted(int(dr), 0) & shifted(0, int(dc))
+            masks[:, :, k] = ok
+        masks.setflags(write=False)
+        object.__setattr__(self, "_masks", masks)
+        return masks
+
+    def path_cost(self, path: np.ndarray) -> float:
+        """Sum of edge weights along a path; raises ValueError if a step is not an edge of this graph."""
+        path = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+        total = 0.0
+        for a, b in zip(path[:-1], path[1:]):
+            d = b - a
+            if np.abs(d).max() > 1 or not d.any():
+                raise ValueError(f"cells {tuple(a)} and {tuple(b)} are not neighbours")
+            if self.connectivity == 4 and d[0] != 0 and d[1] != 0:
+                raise ValueError(f"diagonal step {tuple(a)} -> {tuple(b)} in a 4-connected grid")
+            if not self.move_allowed(a, d):
+                raise ValueError(f"step {tuple(a)} -> {tuple(b)} is blocked or cuts a corner")
+            total += actions.SQRT2 if (d[0] != 0 and d[1] != 0) else 1.0
+        return total
