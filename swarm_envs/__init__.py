@@ -1,3 +1,36 @@
-"""swarm-envs: PettingZoo/Gymnasium grid worlds for swarm robot motion planning."""
+"""swarm-envs: PettingZoo/Gymnasium grid worlds for swarm robot motion planning.
+
+``parallel_env(...)`` is the native PettingZoo parallel environment, ``env(...)`` its AEC
+form, ``raw_env(...)`` the AEC form without wrappers. Importing the package registers the
+Gymnasium environment ``swarm_envs/SingleRobot-v0``.
+"""
+
+import gymnasium
+
+from swarm_envs.actions import DELTAS_4, DELTAS_8, NAMES_4, NAMES_8
+from swarm_envs.config import ConfigError, EnvConfig, RewardConfig
+from swarm_envs.core.observations import CHANNELS
+from swarm_envs.env import SwarmParallelEnv, env, parallel_env, raw_env
+from swarm_envs.worlds.world import World, WorldError
 
 __version__ = "0.1.0"
+
+__all__ = [
+    "CHANNELS",
+    "DELTAS_4",
+    "DELTAS_8",
+    "NAMES_4",
+    "NAMES_8",
+    "ConfigError",
+    "EnvConfig",
+    "RewardConfig",
+    "SwarmParallelEnv",
+    "World",
+    "WorldError",
+    "env",
+    "parallel_env",
+    "raw_env",
+]
+
+if "swarm_envs/SingleRobot-v0" not in gymnasium.registry:
+    gymnasium.register(id="swarm_envs/SingleRobot-v0", entry_point="swarm_envs.single:SingleRobotEnv")

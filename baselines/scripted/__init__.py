@@ -1,0 +1,17 @@
+"""Scripted policies of the thesis: planner + centralized controller (ch. 4) and BIOiB (ch. 5-6)."""
+
+from importlib import import_module
+
+_EXPORTS = {
+    "PlannerController": "baselines.scripted.planner_controller",
+    "BIOiB": "baselines.scripted.bioib",
+    "BIOiBParams": "baselines.scripted.bioib",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'baselines.scripted' has no attribute {name!r}")

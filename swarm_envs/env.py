@@ -1,0 +1,364 @@
+"""The swarm environment: a PettingZoo ParallelEnv over a grid world.
+
+All robots act at once; the joint move is resolved by ``core.dynamics``, observations are
+gathered by ``core.observations``, episode metrics kept by ``core.metrics``. Following
+PettingZoo's own environments, this module exposes ``parallel_env`` (the native form),
+``env`` (the AEC form through PettingZoo's conversion, with the usual wrappers) and
+``raw_env`` (the AEC form without wrappers).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+from pettingzoo.utils import wrappers
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
+
+from swarm_envs import actions as action_table
+from swarm_envs.config import ConfigError, EnvConfig
+from swarm_envs.core.dynamics import resolve_moves, static_valid
+from swarm_envs.core.metrics import EpisodeMetrics
+from swarm_envs.core.observations import CHANNELS, ObservationBuilder
+from swarm_envs.core.state import TablesCache, WorldTables
+from swarm_envs.worlds.world import World
+
+
+def _resolve_world_source(world: Any):
+    """A World, or an object with ``sample(seed)``, ``n_robots`` and ``shape`` (a WorldSpec)."""
+    if isinstance(world, World):
+        return world
+    if isinstance(world, str):
+        from swarm_envs.worlds import resolve
+
+        return resolve(world)
+    if all(hasattr(world, attr) for attr in ("sample", "n_robots", "shape")):
+        return world
+    raise ConfigError(f"world must be a World, a WorldSpec or a string naming one, got {world!r}")
+
+
+class SwarmParallelEnv(ParallelEnv):
+    """N robots on an R x C grid, moving at once; see the README for actions and observations."""
+
+    metadata = {
+        "name": "swarm_v0",
+        "render_modes": ["rgb_array", "human"],
+        "render_fps": 8,
+        "is_parallelizable": True,
+    }
+
+    def __init__(self, config: EnvConfig | None = None, **kwargs: Any) -> None:
+        if config is None:
+            config = EnvConfig(**kwargs)
+        elif kwargs:
+            config = config.replace(**kwargs)
+        self.config = config
+        self.render_mode = config.render_mode
+        self._source = _resolve_world_source(config.world)
+        n = self._source.n_robots
+        h, w = self._source.shape
+        self.n_robots = n
+        self.grid_shape = (int(h), int(w))
+        self.possible_agents = [f"robot_{i}" for i in range(n)]
+        self.agent_name_mapping = {a: i for i, a in enumerate(self.possible_agents)}
+        self.agents: list[str] = []
+
+        self._deltas = action_table.deltas(config.connectivity)
+        self._move_costs = action_table.move_costs(config.connectivity)
+        size = 2 * config.obs_radius + 1
+        # One space object per agent, so that each can be seeded on its own.
+        self._obs_spaces = {
+            a: spaces.Box(0.0, 1.0, shape=(len(CHANNELS), size, size), dtype=np.float32)
+            for a in self.possible_agents
+        }
+        self._act_spaces = {a: spaces.Discrete(len(self._deltas)) for a in self.possible_agents}
+        self.state_space = spaces.Box(0.0, 1.0, shape=(3, int(h), int(w)), dtype=np.float32)
+
+        self._cache = TablesCache()
+        self._np_random, _ = seeding.np_random(None)
+        self._tables: WorldTables | None = None
+        self._renderer = None
+        self._window = None
+        self._trail: deque[np.ndarray] = deque(maxlen=max(config.trail_length, 1))
+
+    # -- spaces ----------------------------------------------------------------------------
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self._obs_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self._act_spaces[agent]
+
+    # -- world -----------------------------------------------------------------------------
+    @property
+    def world(self) -> World:
+        """The world of the current episode (after ``reset``)."""
+        if self._tables is None:
+            raise RuntimeError("call reset() before reading the world")
+        return self._world
+
+    @property
+    def tables(self) -> WorldTables:
+        """Per-world tables of the current episode: grid graph, move masks, distance maps."""
+        if self._tables is None:
+            raise RuntimeError("call reset() first")
+        return self._tables
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(N, 2) current cells of all robots (finished robots keep their last cell); a copy."""
+        return self._pos.copy()
+
+    @property
+    def goals(self) -> np.ndarray:
+        return self._world.goals
+
+    @property
+    def present(self) -> np.ndarray:
+        """(N,) bool: robots on the grid (False once a robot finished in "finish" mode); a copy."""
+        return self._present.copy()
+
+    @property
+    def step_count(self) -> int:
+        return self._t
+
+    # -- episode ---------------------------------------------------------------------------
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            self._np_random, _ = seeding.np_random(seed)
+            for i, a in enumerate(self.possible_agents):
+                self._act_spaces[a].seed(seed + i)
+                self._obs_spaces[a].seed(seed + i)
+        options = options or {}
+        world = options.get("world")
+        if world is None:
+            if isinstance(self._source, World):
+                world = self._source
+            else:
+                world = self._source.sample(int(self._np_random.integers(2**63 - 1)))
+        if not isinstance(world, World):
+            raise ConfigError(f"options['world'] must be a World, got {type(world).__name__}")
+        if world.n_robots != self.n_robots or world.shape != self.grid_shape:
+            raise ConfigError(
+                f"world {world.name!r} has {world.n_robots} robots on {world.shape[0]} x {world.shape[1]}; "
+                f"this environment was built for {self.n_robots} on {self.grid_shape[0]} x {self.grid_shape[1]}"
+            )
+        cfg = self.config
+        self._world = world
+        self._tables = self._cache.get(world, cfg.connectivity, cfg.corner_cutting)
+        self._obs_builder = ObservationBuilder(
+            world.obstacles, cfg.obs_radius, self._tables.grid.deltas, self._tables.grid.costs,
+            self._tables.move_masks,
+        )
+        n = self.n_robots
+        self._pos = world.starts.astype(np.int64).copy()
+        self._present = np.ones(n, dtype=bool)
+        self._occ = np.full(world.shape, -1, dtype=np.int64)
+        self._occ[self._pos[:, 0], self._pos[:, 1]] = np.arange(n)
+        self._t = 0
+        self._refused = np.zeros(n, dtype=bool)
+        self._metrics = EpisodeMetrics(n, float(self._tables.start_distances.sum()))
+        self._metrics.start(self._at_goal())
+        self.agents = list(self.possible_agents)
+        if cfg.on_goal == "finish":
+            self._finish(self._at_goal())
+        self._trail.clear()
+        self._renderer = None
+        if self.render_mode is not None:
+            self._trail.append(self._pos.copy())
+        obs = self._observations()
+        infos = self._infos()
+        if self.render_mode == "human":
+            self.render()
+        return obs, infos
+
+    def step(self, actions: dict[str, int]):
+        if not self.agents:
+            raise RuntimeError("the episode is over: call reset() before step()")
+        cfg, rw = self.config, self.config.rewards
+        n = self.n_robots
+        acted = self._present.copy()
+        joint = np.zeros(n, dtype=np.int64)
+        for agent, action in actions.items():
+            i = self.agent_name_mapping.get(agent)
+            if i is None:
+                raise ValueError(f"unknown agent {agent!r}; agents are robot_0 .. robot_{n - 1}")
+            if not self._present[i]:
+                continue
+            a = int(action)
+            if not 0 <= a < len(self._deltas) or a != action:
+                raise ValueError(f"{agent}: action {action!r} is not in 0..{len(self._deltas) - 1}")
+            joint[i] = a
+        # Robots missing from ``actions`` wait.
+
+        at_goal_before = self._at_goal() & acted
+        previous = self._pos.copy()
+        targets = self._pos + self._deltas[joint]
+        valid = static_valid(self._pos, joint, self._tables.move_masks) & acted
+        moved = resolve_moves(self._pos, targets, valid, acted, self._occ)
+        refused = acted & (joint > 0) & ~moved
+
+        old = self._pos[moved]
+        self._occ[old[:, 0], old[:, 1]] = -1
+        self._pos[moved] = targets[moved]
+        new = self._pos[moved]
+        self._occ[new[:, 0], new[:, 1]] = np.flatnonzero(moved)
+        self._t += 1
+        self._refused = refused
+
+        at_goal_after = self._at_goal() & acted
+        self._metrics.record(acted, (joint == 0) & ~at_goal_before, moved, self._move_costs[joint],
+                             refused, at_goal_after)
+
+        idx = np.arange(n)
+        dmaps = self._tables.distance_maps
+        reward = np.zeros(n, dtype=np.float64)
+        reward += np.where(refused, rw.refused, 0.0)
+        reward += np.where(at_goal_after & ~at_goal_before, rw.arrival, 0.0)
+        reward += np.where(at_goal_before & ~at_goal_after, rw.leave_goal, 0.0)
+        reward += np.where(acted & ~at_goal_after, rw.step, 0.0)
+        if rw.progress:
+            before = dmaps[idx, previous[:, 0], previous[:, 1]]
+            after = dmaps[idx, self._pos[:, 0], self._pos[:, 1]]
+            reward += np.where(acted, rw.progress * (before - after), 0.0)
+
+        live = list(self.agents)
+        if cfg.on_goal == "stay":
+            solved = bool(at_goal_after[acted].all())
+            terminated = dict.fromkeys(live, solved)
+            if solved and rw.success:
+                reward += np.where(acted, rw.success, 0.0)
+        else:
+            arrived = acted & at_goal_after
+            terminated = {a: bool(arrived[self.agent_name_mapping[a]]) for a in live}
+            self._finish(arrived)
+            if not self._present.any() and rw.success:
+                reward += np.where(acted, rw.success, 0.0)
+        truncate = self._t >= cfg.max_steps
+        truncated = {a: bool(truncate and not terminated[a]) for a in live}
+
+        if self.render_mode is not None:
+            self._trail.append(self._pos.copy())
+        obs = self._observations(live)
+        infos = self._infos(live)
+        rewards = {a: float(reward[self.agent_name_mapping[a]]) for a in live}
+
+        self.agents = [a for a in live if not (terminated[a] or truncated[a])]
+        if not self.agents:
+            summary = self.episode_metrics()
+            for a in live:
+                infos[a]["episode"] = dict(summary)
+        if self.render_mode == "human":
+            self.render()
+        return obs, rewards, terminated, truncated, infos
+
+    def episode_metrics(self) -> dict:
+        """Metrics of the episode so far (the same dict the last step puts in ``infos[a]["episode"]``)."""
+        done = self._at_goal() | ~self._present
+        summary = self._metrics.summary(done)
+        summary["n_robots"] = self.n_robots
+        summary["world"] = self._world.name
+        return summary
+
+    # -- pieces ----------------------------------------------------------------------------
+    def _at_goal(self) -> np.ndarray:
+        return (self._pos == self._world.goals).all(axis=1) & self._present
+
+    def _finish(self, arrived: np.ndarray) -> None:
+        """Take robots that reached their goal off the grid ("finish" mode)."""
+        gone = arrived & self._present
+        if gone.any():
+            cells = self._pos[gone]
+            self._occ[cells[:, 0], cells[:, 1]] = -1
+            self._present &= ~gone
+
+    def _observations(self, agents: list[str] | None = None) -> dict[str, np.ndarray]:
+        agents = self.agents if agents is None else agents
+        windows = self._obs_builder.build(self._pos, self._world.goals, self._present,
+                                          self._tables.distance_maps)
+        return {a: windows[self.agent_name_mapping[a]] for a in agents}
+
+    def action_masks(self) -> np.ndarray:
+        """(N, n_actions) int8: 1 for wait and for moves not blocked by walls, obstacles or corners."""
+        masks = np.ones((self.n_robots, len(self._deltas)), dtype=np.int8)
+        masks[:, 1:] = self._tables.move_masks[self._pos[:, 0], self._pos[:, 1]]
+        return masks
+
+    def _infos(self, agents: list[str] | None = None) -> dict[str, dict]:
+        agents = self.agents if agents is None else agents
+        masks = self.action_masks()
+        at_goal = (self._pos == self._world.goals).all(axis=1)
+        infos = {}
+        for a in agents:
+            i = self.agent_name_mapping[a]
+            infos[a] = {
+                "position": (int(self._pos[i, 0]), int(self._pos[i, 1])),
+                "goal": (int(self._world.goals[i, 0]), int(self._world.goals[i, 1])),
+                "at_goal": bool(at_goal[i]),
+                "action_mask": masks[i],
+                "refused": bool(self._refused[i]),
+            }
+        return infos
+
+    def state(self) -> np.ndarray:
+        """Global view (3, H, W) float32: obstacles, robots on the grid, goals of robots on the grid."""
+        h, w = self.grid_shape
+        s = np.zeros((3, h, w), dtype=np.float32)
+        s[0] = self._world.obstacles
+        p = self._pos[self._present]
+        s[1, p[:, 0], p[:, 1]] = 1.0
+        g = self._world.goals[self._present]
+        s[2, g[:, 0], g[:, 1]] = 1.0
+        return s
+
+    # -- rendering -------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gymnasium.logger.warn(
+                "render() called without a render_mode; pass render_mode='rgb_array' or 'human'."
+            )
+            return None
+        if self._tables is None:
+            raise RuntimeError("call reset() before render()")
+        if self._renderer is None:
+            from swarm_envs.render import FrameRenderer
+
+            self._renderer = FrameRenderer(self._world.obstacles, self._world.starts, self._world.goals,
+                                           cell_size=self.config.render_cell_size,
+                                           trail_length=self.config.trail_length)
+        trail = np.stack(self._trail) if self._trail else np.zeros((0, self.n_robots, 2), np.int64)
+        frame = self._renderer.draw(self._pos, self._present, trail)
+        if self.render_mode == "human":
+            if self._window is None:
+                from swarm_envs.render import HumanWindow
+
+                self._window = HumanWindow(title=f"swarm-envs: {self._world.name}")
+            self._window.show(frame, fps=self.metadata["render_fps"])
+            return None
+        return frame
+
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+
+
+def parallel_env(config: EnvConfig | None = None, **kwargs: Any) -> SwarmParallelEnv:
+    """The native parallel environment: ``parallel_env(world=..., max_steps=..., ...)`` or ``parallel_env(cfg)``."""
+    return SwarmParallelEnv(config, **kwargs)
+
+
+def raw_env(config: EnvConfig | None = None, **kwargs: Any):
+    """The AEC form without wrappers (PettingZoo's ``parallel_to_aec`` conversion)."""
+    return parallel_to_aec_wrapper(SwarmParallelEnv(config, **kwargs))
+
+
+def env(config: EnvConfig | None = None, **kwargs: Any):
+    """The AEC form with PettingZoo's usual wrappers (bounds check, order enforcement)."""
+    aec = raw_env(config, **kwargs)
+    aec = wrappers.AssertOutOfBoundsWrapper(aec)
+    return wrappers.OrderEnforcingWrapper(aec)

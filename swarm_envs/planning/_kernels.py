@@ -1,0 +1,453 @@
+"""Numba kernels behind :mod:`swarm_envs.planning.search` and :mod:`swarm_envs.planning.distance`.
+
+Every kernel works on the flat form of a :class:`GridGraph`: cell ``v = row * W + col``,
+``masks[v, k]`` says whether move ``k`` (action-table order, wait excluded) is allowed from
+``v``, and then ``v + dflat[k]`` is the neighbour and ``costs[k]`` the edge weight. The
+masks already encode bounds, obstacles and the corner rule, so the kernels never re-derive
+the graph: a path they return is a path ``GridGraph.path_cost`` accepts.
+
+Counting conventions shared by all kernels:
+
+* ``expanded`` — nodes popped (or selected by the array scan) and closed, the goal's pop
+  included (the search ends on it); stale heap entries are not counted.
+* ``generated`` — distinct nodes ever inserted into the open set, the start included; a
+  later decrease of a node's priority (a re-push in the lazy heap) is not a new node.
+
+Bidirectional search counts both fronts: a node expanded (generated) by each front counts twice.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from swarm_envs.planning.heap import heap_grow, heap_new, heap_pop, heap_push
+
+SQRT2 = math.sqrt(2.0)
+SQRT2_M1 = SQRT2 - 1.0
+
+# heuristic codes (see search.HEURISTICS)
+H_ZERO, H_OCTILE, H_EUCLIDEAN, H_MANHATTAN, H_CHEBYSHEV = 0, 1, 2, 3, 4
+
+
+@numba.njit(cache=True)
+def heuristic(code, r, c, gr, gc):
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if code == 0:
+        return 0.0
+    hi = max(dr, dc)
+    lo = min(dr, dc)
+    if code == 1:
+        return hi + SQRT2_M1 * lo
+    if code == 2:
+        return math.sqrt(dr * dr + dc * dc)
+    if code == 3:
+        return float(dr + dc)
+    return float(hi)
+
+
+@numba.njit(cache=True)
+def _chain_length(parent, end):
+    n = 0
+    v = end
+    while v >= 0:
+        n += 1
+        v = parent[v]
+    return n
+
+
+@numba.njit(cache=True)
+def path_and_cost(path):
+    """Sum of edge weights along a (T, 2) path, added from the start like ``GridGraph.path_cost``."""
+    cost = 0.0
+    for i in range(1, path.shape[0]):
+        if path[i, 0] != path[i - 1, 0] and path[i, 1] != path[i - 1, 1]:
+            cost += SQRT2
+        else:
+            cost += 1.0
+    return cost
+
+
+@numba.njit(cache=True)
+def reconstruct(parent, end, width):
+    """Path start..end from a parent array (``-1`` marks the start), as (T, 2) int64."""
+    n = _chain_length(parent, end)
+    path = np.empty((n, 2), dtype=np.int64)
+    v = end
+    i = n - 1
+    while v >= 0:
+        r = v // width
+        path[i, 0] = r
+        path[i, 1] = v - r * width
+        v = parent[v]
+        i -= 1
+    return path
+
+
+# ---------------------------------------------------------------------------------------
+# heap A* (Dijkstra is the h = 0 case)
+# ---------------------------------------------------------------------------------------
+@numba.njit(cache=True)
+def astar_heap(masks, dflat, costs, width, start, goal, hcode, a):
+    """Binary-heap A* with priority f = 2((1-a) g + a h) (thesis eq. 3.9), ties by (h, insertion).
+
+    Returns ``(found, path, cost, expanded, generated)``. A closed node is never reopened
+    (thesis Algorithm 4, line 11). ``hcode = 0`` (h = 0) with ``a = 0.5`` is Dijkstra.
+    """
+    n = masks.shape[0]
+    nk = masks.shape[1]
+    g = np.full(n, np.inf)
+    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
+    parent = np.empty(n, dtype=np.int32)
+    key, tie, seq, node = heap_new(1024)  # grows by doubling
+    gr = goal // width
+    gc = goal - gr * width
+    wg = 1.0 - a
+    reprioritize = wg != 0.0  # with a = 1 the priority ignores g: a cheaper g changes nothing
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = 1
+    h0 = heuristic(hcode, start // width, start - (start // width) * width, gr, gc)
+    size = heap_push(key, tie, seq, node, 0, 2.0 * (wg * 0.0 + a * h0), h0, 0, start)
+    counter = 1
+    generated = 1
+    expanded = 0
+    found = False
+    while size > 0:
+        u, size = heap_pop(key, tie, seq, node, size)
+        if state[u] == 2:
+            continue
+        state[u] = 2
+        expanded += 1
+        if u == goal:
+            found = True
+            break
+        gu = g[u]
+        for k in range(nk):
+            if not masks[u, k]:
+                continue
+            v = u + dflat[k]
+            sv = state[v]
+            if sv == 2:
+                continue
+            ng = gu + costs[k]
+            if ng < g[v]:
+                g[v] = ng
+                parent[v] = u
+                if sv == 0:
+                    state[v] = 1
+                    generated += 1
+                elif not reprioritize:
+                    continue
+                vr = v // width
+                hv = heuristic(hcode, vr, v - vr * width, gr, gc)
+                if size == key.shape[0]:
+                    key, tie, seq, node = heap_grow(key, tie, seq, node)
+                size = heap_push(key, tie, seq, node, size, 2.0 * (wg * ng + a * hv), hv, counter, v)
+                counter += 1
+    if not found:
+        return False, np.empty((0, 2), dtype=np.int64), np.inf, expanded, generated
+    path = reconstruct(parent, goal, width)
+    return True, path, path_and_cost(path), expanded, generated
+
+
+# ---------------------------------------------------------------------------------------
+# bidirectional A*
+# ---------------------------------------------------------------------------------------
+@numba.njit(cache=True)
+def _clean_top(key, tie, seq, node, size, state):
+    while size > 0 and state[node[0]] == 2:
+        _, size = heap_pop(key, tie, seq, node, size)
+    return size
+
+
+@numba.njit(cache=True)
+def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
+    """Symmetric bidirectional A* (Pohl 1971; Goldberg & Harrelson 2005, section 5).
+
+    Forward search from ``start`` with h(., goal), backward search from ``goal`` with
+    h(., start) on the same (symmetric) graph. Each relaxation of a node the other side has
+    reached updates the best meeting cost ``mu``. The side whose open-set minimum f is
+    smaller expands next (the forward side on ties). Stop when
+    ``max(min_f_forward, min_f_backward) >= mu``: with a consistent heuristic every closed
+    node has its exact g, so a path cheaper than ``mu`` would leave an open node on that
+    side with f <= its cost < mu, contradicting the minimum. Ties inside one heap:
+    (f, h, insertion).
+    """
+    n = masks.shape[0]
+    nk = masks.shape[1]
+    gf = np.full(n, np.inf)
+    gb = np.full(n, np.inf)
+    sf = np.zeros(n, dtype=np.uint8)
+    sb = np.zeros(n, dtype=np.uint8)
+    pf = np.empty(n, dtype=np.int32)
+    pb = np.empty(n, dtype=np.int32)
+    cap = 1024  # grows by doubling
+    fk, ft, fs, fn = heap_new(cap)
+    bk, bt, bs, bn = heap_new(cap)
+    sr = start // width
+    sc = start - sr * width
+    tr = goal // width
+    tc = goal - tr * width
+    gf[start] = 0.0
+    pf[start] = -1
+    sf[start] = 1
+    gb[goal] = 0.0
+    pb[goal] = -1
+    sb[goal] = 1
+    h = heuristic(hcode, sr, sc, tr, tc)
+    fsize = heap_push(fk, ft, fs, fn, 0, h, h, 0, start)
+    bsize = heap_push(bk, bt, bs, bn, 0, h, h, 1, goal)
+    counter = 2
+    expanded = 0
+    mu = np.inf
+    meet = -1
+    generated = 2  # both fronts are seeded
+    if start == goal:
+        mu = 0.0
+        meet = start
+    while True:
+        fsize = _clean_top(fk, ft, fs, fn, fsize, sf)
+        bsize = _clean_top(bk, bt, bs, bn, bsize, sb)
+        top_f = fk[0] if fsize > 0 else np.inf
+        top_b = bk[0] if bsize > 0 else np.inf
+        if top_f >= mu or top_b >= mu:
+            break
+        forward = top_f <= top_b
+        if forward:
+            u, fsize = heap_pop(fk, ft, fs, fn, fsize)
+            sf[u] = 2
+        else:
+            u, bsize = heap_pop(bk, bt, bs, bn, bsize)
+            sb[u] = 2
+        expanded += 1
+        gu = gf[u] if forward else gb[u]
+        for k in range(nk):
+            if not masks[u, k]:
+                continue
+            v = u + dflat[k]
+            ng = gu + costs[k]
+            vr = v // width
+            vc = v - vr * width
+            if forward:
+                if sf[v] == 2:
+                    continue
+                if ng < gf[v]:
+                    if sf[v] == 0:
+                        generated += 1
+                    gf[v] = ng
+                    pf[v] = u
+                    sf[v] = 1
+                    hv = heuristic(hcode, vr, vc, tr, tc)
+                    if fsize == fk.shape[0]:
+                        fk, ft, fs, fn = heap_grow(fk, ft, fs, fn)
+                    fsize = heap_push(fk, ft, fs, fn, fsize, ng + hv, hv, counter, v)
+                    counter += 1
+                if gb[v] < np.inf and gf[v] + gb[v] < mu:
+                    mu = gf[v] + gb[v]
+                    meet = v
+            else:
+                if sb[v] == 2:
+                    continue
+                if ng < gb[v]:
+                    if sb[v] == 0:
+                        generated += 1
+                    gb[v] = ng
+                    pb[v] = u
+                    sb[v] = 1
+                    hv = heuristic(hcode, vr, vc, sr, sc)
+                    if bsize == bk.shape[0]:
+                        bk, bt, bs, bn = heap_grow(bk, bt, bs, bn)
+                    bsize = heap_push(bk, bt, bs, bn, bsize, ng + hv, hv, counter, v)
+                    counter += 1
+                if gf[v] < np.inf and gf[v] + gb[v] < mu:
+                    mu = gf[v] + gb[v]
+                    meet = v
+    if meet < 0:
+        return False, np.empty((0, 2), dtype=np.int64), np.inf, expanded, generated
+    head = reconstruct(pf, meet, width)  # start .. meet
+    tail_len = _chain_length(pb, meet) - 1  # meet excluded
+    path = np.empty((head.shape[0] + tail_len, 2), dtype=np.int64)
+    path[: head.shape[0]] = head
+    v = pb[meet]
+    i = head.shape[0]
+    while v >= 0:
+        r = v // width
+        path[i, 0] = r
+        path[i, 1] = v - r * width
+        v = pb[v]
+        i += 1
+    return True, path, path_and_cost(path), expanded, generated
+
+
+# ---------------------------------------------------------------------------------------
+# array variants: the thesis' O(V^2) algorithms, a full scan for the minimum per iteration
+# ---------------------------------------------------------------------------------------
+@numba.njit(cache=True)
+def dijkstra_array(masks, dflat, costs, width, start, goal):
+    """Thesis Algorithms 1-3: ``min_unvisited`` scans every cell in row-major order (first strict minimum)."""
+    n = masks.shape[0]
+    nk = masks.shape[1]
+    dist = np.full(n, np.inf)
+    visited = np.zeros(n, dtype=np.bool_)
+    previous = np.full(n, -1, dtype=np.int32)
+    dist[start] = 0.0
+    generated = 1
+    expanded = 0
+    found = False
+    while True:
+        # Algorithm 1, min_unvisited
+        min_dist = np.inf
+        current = -1
+        for v in range(n):
+            if not visited[v] and dist[v] < min_dist:
+                min_dist = dist[v]
+                current = v
+        if min_dist == np.inf:
+            break
+        expanded += 1
+        if current == goal:
+            found = True
+            break
+        visited[current] = True
+        for k in range(nk):  # Algorithm 2, get_neighbors (moves the graph allows)
+            if not masks[current, k]:
+                continue
+            v = current + dflat[k]
+            tentative = dist[current] + costs[k]
+            if tentative < dist[v]:
+                if dist[v] == np.inf:
+                    generated += 1
+                dist[v] = tentative
+                previous[v] = current
+    if not found:
+        return False, np.empty((0, 2), dtype=np.int64), np.inf, expanded, generated
+    path = reconstruct(previous, goal, width)
+    return True, path, path_and_cost(path), expanded, generated
+
+
+@numba.njit(cache=True)
+def astar_array(masks, dflat, costs, width, start, goal, hcode, a):
+    """Thesis Algorithm 4 with an array open set: every iteration scans all cells (row-major,
+    first strict minimum of f = 2((1-a) g + a h)) for the open node to expand."""
+    n = masks.shape[0]
+    nk = masks.shape[1]
+    g = np.full(n, np.inf)
+    f = np.full(n, np.inf)
+    in_open = np.zeros(n, dtype=np.bool_)
+    closed = np.zeros(n, dtype=np.bool_)
+    came_from = np.full(n, -1, dtype=np.int32)
+    gr = goal // width
+    gc = goal - gr * width
+    g[start] = 0.0
+    f[start] = 2.0 * ((1.0 - a) * 0.0 + a * heuristic(hcode, start // width, start % width, gr, gc))
+    in_open[start] = True
+    generated = 1
+    expanded = 0
+    found = False
+    while True:
+        current = -1
+        best = np.inf
+        for v in range(n):
+            if in_open[v] and (current < 0 or f[v] < best):
+                best = f[v]
+                current = v
+        if current < 0:
+            break
+        expanded += 1
+        if current == goal:
+            found = True
+            break
+        in_open[current] = False
+        closed[current] = True
+        for k in range(nk):
+            if not masks[current, k]:
+                continue
+            v = current + dflat[k]
+            if closed[v]:
+                continue
+            tentative = g[current] + costs[k]
+            if not in_open[v]:
+                in_open[v] = True
+                generated += 1
+            elif tentative >= g[v]:
+                continue
+            came_from[v] = current
+            g[v] = tentative
+            vr = v // width
+            f[v] = 2.0 * ((1.0 - a) * tentative + a * heuristic(hcode, vr, v - vr * width, gr, gc))
+    if not found:
+        return False, np.empty((0, 2), dtype=np.int64), np.inf, expanded, generated
+    path = reconstruct(came_from, goal, width)
+    return True, path, path_and_cost(path), expanded, generated
+
+
+# ---------------------------------------------------------------------------------------
+# distance maps: exact Dijkstra with two FIFO queues (one per edge weight), no heap
+# ---------------------------------------------------------------------------------------
+@numba.njit(cache=True)
+def distance_fill(masks, dflat, costs, goal, dist, qn1, qk1, qn2, qk2):
+    """Fill ``dist`` (flat, length V) with the shortest distance from every cell to ``goal``.
+
+    Dijkstra pops nodes in nondecreasing distance d, so the keys d + 1 pushed on the
+    straight-move queue and d + sqrt(2) pushed on the diagonal-move queue each arrive in
+    nondecreasing order: both queues stay sorted as plain FIFOs and the smaller head is the
+    global minimum. A node enters each queue at most once (a later push on the same queue
+    could not be an improvement), so both need only V (+1) slots and the run is O(V + E).
+    An entry is stale when its key no longer equals the node's distance. In 4-connectivity
+    the diagonal queue stays empty and this is breadth-first search.
+    """
+    nk = masks.shape[1]
+    dist[:] = np.inf
+    dist[goal] = 0.0
+    h1 = 0
+    t1 = 1
+    h2 = 0
+    t2 = 0
+    qn1[0] = goal
+    qk1[0] = 0.0
+    while h1 < t1 or h2 < t2:
+        if h1 < t1 and (h2 >= t2 or qk1[h1] <= qk2[h2]):
+            u = qn1[h1]
+            du = qk1[h1]
+            h1 += 1
+        else:
+            u = qn2[h2]
+            du = qk2[h2]
+            h2 += 1
+        if du != dist[u]:
+            continue
+        for k in range(nk):
+            if not masks[u, k]:
+                continue
+            v = u + dflat[k]
+            c = costs[k]
+            nd = du + c
+            if nd < dist[v]:
+                dist[v] = nd
+                if c == 1.0:
+                    qn1[t1] = v
+                    qk1[t1] = nd
+                    t1 += 1
+                else:
+                    qn2[t2] = v
+                    qk2[t2] = nd
+                    t2 += 1
+
+
+@numba.njit(cache=True)
+def distance_maps_fill(masks, dflat, costs, goals, out):
+    """``out[i]`` (flat, any float dtype) = distances to ``goals[i]``; buffers shared across goals."""
+    n = masks.shape[0]
+    dist = np.empty(n, dtype=np.float64)
+    qn1 = np.empty(n + 1, dtype=np.int32)
+    qk1 = np.empty(n + 1, dtype=np.float64)
+    qn2 = np.empty(n + 1, dtype=np.int32)
+    qk2 = np.empty(n + 1, dtype=np.float64)
+    for i in range(goals.shape[0]):
+        distance_fill(masks, dflat, costs, goals[i], dist, qn1, qk1, qn2, qk2)
+        for v in range(n):
+            out[i, v] = dist[v]

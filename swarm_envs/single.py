@@ -1,0 +1,52 @@
+"""``swarm_envs/SingleRobot-v0``: the one-robot case (thesis appendix A) as a Gymnasium env.
+
+It is the swarm environment with one robot, unwrapped from PettingZoo's per-agent dicts,
+so single-agent libraries (Gymnasium's checker, SB3) can use it directly.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+
+from swarm_envs.config import ConfigError, EnvConfig
+from swarm_envs.env import SwarmParallelEnv
+
+DEFAULT_WORLD = "random:rows=10,cols=20,n_robots=1,density=0.2"
+
+
+class SingleRobotEnv(gymnasium.Env):
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 8}
+
+    def __init__(self, config: EnvConfig | None = None, **kwargs: Any) -> None:
+        if config is None:
+            kwargs.setdefault("world", DEFAULT_WORLD)
+        self._env = SwarmParallelEnv(config, **kwargs)
+        if self._env.n_robots != 1:
+            raise ConfigError(f"SingleRobot-v0 needs a one-robot world, got {self._env.n_robots} robots")
+        self._agent = self._env.possible_agents[0]
+        self.observation_space = self._env.observation_space(self._agent)
+        self.action_space = self._env.action_space(self._agent)
+        self.render_mode = self._env.render_mode
+
+    @property
+    def swarm(self) -> SwarmParallelEnv:
+        """The underlying one-robot swarm environment (world, positions, metrics)."""
+        return self._env
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        obs, infos = self._env.reset(seed=seed, options=options)
+        return obs[self._agent], infos[self._agent]
+
+    def step(self, action):
+        obs, rew, term, trunc, infos = self._env.step({self._agent: action})
+        a = self._agent
+        return obs[a], rew[a], term[a], trunc[a], infos[a]
+
+    def render(self):
+        return self._env.render()
+
+    def close(self) -> None:
+        self._env.close()

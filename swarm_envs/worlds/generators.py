@@ -1,0 +1,212 @@
+"""World generators: the thesis' random worlds (section 2.2, eq. 2.1) and plain random grids.
+
+Both are deterministic per seed (one ``numpy.random.default_rng(seed)`` stream, redraws
+included) and only return worlds in which every robot can reach its goal under the strictest
+motion model the environment offers (4-connected components, which equal the 8-connected
+components without corner cutting), so a generated world is solvable in every setting.
+
+Reading of eq. 2.1 (thesis section 2.2)
+---------------------------------------
+The thesis gives::
+
+    Obstacles = fix( |randi([3, R-2]) - randi([2, C])| * R*C * floor(randi([R-6, C-3]) / N) / (N*5) )
+
+Taken as the number of obstacle *cells* this is impossible: for R=10, C=20 it simplifies to
+``|a - b| * 10 * floor(d / 4)`` for N=4, up to 680 on a 10 x 20 grid whose obstacle area
+(columns 1..18) has 180 cells, and for N=7 it can only take the values ``floor(k * 40/7)``
+(0, 5, 11, ..., 40, 45, ...), so Fig. 2.3's "number of obstacles = 42" is not a value of the
+formula at all. What fits the figures is the plain MATLAB reading: the formula is the number
+of *draws*, each draw picks a cell uniformly *with replacement* in the columns strictly
+between the start column and the goal column (``randi`` vectors), duplicates merge, and the
+figure captions count the distinct cells. Worlds whose goals are cut off are redrawn (the
+thesis ensured solvability only by keeping starts and goals out of the obstacle area; the
+worlds it shows are solvable ones). That is what ``thesis_world`` does, with two documented
+choices:
+
+* A draw of zero obstacles (``|a - b| = 0`` or ``floor(d / N) = 0``) is redrawn as well: the
+  text places obstacles between the points, and without this 11 % (N=4) to 30 % (N=7) of all
+  worlds would be empty. (If ``N > C - 3`` the formula can only give zero; then the empty
+  world is returned.)
+* Reachability is checked 4-connected by default (solvable in every environment setting).
+  The thesis' planners move 8-connected *with* corner cutting (its ``get_neighbors`` only
+  checks the grid bounds), which accepts denser worlds; ``connectivity=8,
+  corner_cutting=True`` reproduces that acceptance rule.
+
+Resulting distinct obstacle counts, 10 x 20, seeds 0..199 (median, range): with the default
+4-connected check N=4: 36 (9-83), N=5: 31 (7-77), N=7: 32 (4-72); with the thesis' own
+8-connected corner-cutting check N=4: 52 (9-114), N=5: 55 (7-107), N=7: 41 (4-106) -- against
+the figures' 50, 48 and 42. ``tests/worlds/test_generators.py`` pins these medians in bands.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swarm_envs.worlds.world import World, WorldError
+
+
+def _rng_and_seed(seed: int | None) -> tuple[np.random.Generator, int]:
+    """The generator stream for ``seed``; ``None`` draws a fresh seed so the name records it."""
+    if seed is None:
+        seed = int(np.random.SeedSequence().generate_state(1, dtype=np.uint32)[0])
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise WorldError(f"seed must be a non-negative integer or None, got {seed!r}")
+    return np.random.default_rng(int(seed)), int(seed)
+
+
+def _check_int(value, what: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise WorldError(f"{what} must be an integer, got {value!r}")
+    if value < minimum:
+        raise WorldError(f"{what} must be at least {minimum}, got {value}")
+    return int(value)
+
+
+def _check_reach(connectivity, corner_cutting) -> None:
+    if connectivity not in (4, 8) or isinstance(connectivity, bool):
+        raise WorldError(f"connectivity must be 4 or 8, got {connectivity!r}")
+    if not isinstance(corner_cutting, bool):
+        raise WorldError(f"corner_cutting must be true or false, got {corner_cutting!r}")
+
+
+def check_thesis_args(rows, cols, n_robots, max_tries=1000, connectivity=4, corner_cutting=False) -> None:
+    """Raise WorldError if eq. 2.1 is undefined for this size (used by specs before sampling)."""
+    rows = _check_int(rows, "rows", 1)
+    cols = _check_int(cols, "cols", 1)
+    n_robots = _check_int(n_robots, "n_robots", 1)
+    _check_int(max_tries, "max_tries", 1)
+    _check_reach(connectivity, corner_cutting)
+    if rows < 6:
+        raise WorldError(f"thesis world needs rows >= 6 (eq. 2.1 draws randi([R-6, C-3]) and "
+                         f"randi([3, R-2])), got rows={rows}")
+    if cols < 3:
+        raise WorldError(f"thesis world needs cols >= 3 (a start column, a goal column and obstacles "
+                         f"between them), got cols={cols}")
+    if rows - 6 > cols - 3:
+        raise WorldError(f"thesis world needs R - 6 <= C - 3 (eq. 2.1 draws randi([R-6, C-3])), "
+                         f"got R={rows}, C={cols}")
+    if n_robots > rows:
+        raise WorldError(f"thesis world puts the starts in distinct rows of the first column: "
+                         f"n_robots={n_robots} > rows={rows}")
+
+
+def eq_2_1(rng: np.random.Generator, rows: int, cols: int, n_robots: int) -> int:
+    """One draw of eq. 2.1: the number of obstacle draws (MATLAB ``randi`` is inclusive)."""
+    a = int(rng.integers(3, rows - 2, endpoint=True))
+    b = int(rng.integers(2, cols, endpoint=True))
+    d = int(rng.integers(rows - 6, cols - 3, endpoint=True))
+    # fix() truncates toward zero; everything here is non-negative, so integer division is exact.
+    return (abs(a - b) * rows * cols * (d // n_robots)) // (n_robots * 5)
+
+
+def thesis_world(
+    rows: int = 10,
+    cols: int = 20,
+    n_robots: int = 4,
+    seed: int | None = None,
+    max_tries: int = 1000,
+    connectivity: int = 4,
+    corner_cutting: bool = False,
+) -> World:
+    """A random world of thesis section 2.2: starts in column 0, goals in the last column.
+
+    Start rows and goal rows are distinct rows drawn at random (robot ``i`` goes from
+    ``(start_rows[i], 0)`` to ``(goal_rows[i], cols - 1)``); the number of obstacle draws comes
+    from eq. 2.1 and each draw lands uniformly, with replacement, in columns ``1..cols-2`` (see
+    the module docstring for why this reading and what it gives). The whole world (count,
+    rows, cells) is redrawn from the same stream until the count is positive and every robot
+    reaches its goal (``connectivity``/``corner_cutting``); WorldError after ``max_tries``.
+    ``seed=None`` draws a fresh seed; the name ``thesis-RxC-nN-s<seed>`` records it.
+    """
+    check_thesis_args(rows, cols, n_robots, max_tries, connectivity, corner_cutting)
+    from swarm_envs.planning.components import connected_components
+
+    rng, seed = _rng_and_seed(seed)
+    can_be_positive = n_robots <= cols - 3
+    name = f"thesis-{rows}x{cols}-n{n_robots}-s{seed}"
+    for _ in range(max_tries):
+        draws = eq_2_1(rng, rows, cols, n_robots)
+        start_rows = rng.choice(rows, size=n_robots, replace=False)
+        goal_rows = rng.choice(rows, size=n_robots, replace=False)
+        if draws == 0 and can_be_positive:
+            continue
+        obstacles = np.zeros((rows, cols), dtype=bool)
+        if draws:
+            obstacles[rng.integers(0, rows, size=draws), rng.integers(1, cols - 1, size=draws)] = True
+        labels = connected_components(obstacles, connectivity, corner_cutting)
+        if np.all(labels[start_rows, 0] == labels[goal_rows, cols - 1]):
+            starts = np.stack([start_rows, np.zeros(n_robots, dtype=np.int64)], axis=1)
+            goals = np.stack([goal_rows, np.full(n_robots, cols - 1, dtype=np.int64)], axis=1)
+            return World(obstacles, starts, goals, name=name)
+    raise WorldError(f"{name}: no world with every goal reachable in {max_tries} tries "
+                     f"({connectivity}-connected{', corner cutting' if corner_cutting else ''})")
+
+
+def check_random_args(rows, cols, n_robots, density, max_tries=100) -> None:
+    """Raise WorldError if ``random_world`` cannot succeed for these arguments."""
+    rows = _check_int(rows, "rows", 1)
+    cols = _check_int(cols, "cols", 1)
+    n_robots = _check_int(n_robots, "n_robots", 1)
+    _check_int(max_tries, "max_tries", 1)
+    if isinstance(density, bool) or not isinstance(density, (int, float, np.floating, np.integer)):
+        raise WorldError(f"density must be a number in [0, 1), got {density!r}")
+    if not 0.0 <= float(density) < 1.0:
+        raise WorldError(f"density must be in [0, 1), got {density}")
+    free = rows * cols - n_random_obstacles(rows, cols, density)
+    need = max(n_robots, 2)
+    if free < need:
+        raise WorldError(f"random world {rows}x{cols} with density {density} leaves {free} free cells, "
+                         f"{n_robots} robots need {need} (distinct starts, distinct goals, "
+                         f"no robot starting on its goal)")
+
+
+def n_random_obstacles(rows: int, cols: int, density: float) -> int:
+    """The exact obstacle count of ``random_world``: ``round(density * rows * cols)``."""
+    return int(round(float(density) * rows * cols))
+
+
+def random_world(
+    rows: int,
+    cols: int,
+    n_robots: int,
+    density: float,
+    seed: int | None = None,
+    max_tries: int = 100,
+) -> World:
+    """A grid with exactly ``round(density * rows * cols)`` obstacle cells and random robots.
+
+    The obstacle cells are drawn without replacement (so the density is exact, not just on
+    average). Starts are distinct cells, goals are distinct cells, all in the *largest*
+    4-connected free component (so every robot can reach its goal in every motion model),
+    and no robot starts on its own goal (a start may be another robot's goal, as in MovingAI
+    scenarios). If the largest component is too small the obstacles are redrawn, up to
+    ``max_tries`` times, then WorldError. Name: ``random-RxC-nN-d<density>-s<seed>``.
+    """
+    check_random_args(rows, cols, n_robots, density, max_tries)
+    from swarm_envs.planning.components import connected_components
+
+    rng, seed = _rng_and_seed(seed)
+    n_obstacles = n_random_obstacles(rows, cols, density)
+    name = f"random-{rows}x{cols}-n{n_robots}-d{float(density):g}-s{seed}"
+    need = max(n_robots, 2)
+    for _ in range(max_tries):
+        obstacles = np.zeros(rows * cols, dtype=bool)
+        obstacles[rng.choice(rows * cols, size=n_obstacles, replace=False)] = True
+        obstacles = obstacles.reshape(rows, cols)
+        labels = connected_components(obstacles)
+        sizes = np.bincount(labels[labels >= 0].ravel())
+        if sizes.size == 0 or sizes.max() < need:
+            continue
+        cells = np.flatnonzero(labels.ravel() == int(np.argmax(sizes)))
+        starts = rng.choice(cells, size=n_robots, replace=False)
+        goals = rng.choice(cells, size=n_robots, replace=False)
+        for _ in range(100):  # no robot on its own goal; a handful of redraws at worst
+            if not np.any(starts == goals):
+                break
+            goals = rng.choice(cells, size=n_robots, replace=False)
+        else:
+            continue
+        return World(obstacles, np.stack(np.divmod(starts, cols), axis=1),
+                     np.stack(np.divmod(goals, cols), axis=1), name=name)
+    raise WorldError(f"{name}: the largest free component stayed smaller than {need} cells in "
+                     f"{max_tries} tries; lower the density or the robot count")

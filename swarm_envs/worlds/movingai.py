@@ -1,0 +1,139 @@
+"""MovingAI MAPF benchmark files (Stern et al. 2019): ``.map`` grids and ``.scen`` scenarios.
+
+Map: ``type octile``, ``height H``, ``width W``, ``map``, then H rows of W characters;
+``.``, ``G``, ``S`` are passable and ``@``, ``O``, ``T``, ``W`` blocked. Scenario:
+``version 1``, then one tab-separated row per agent: bucket, map, map width, map height,
+start x, start y, goal x, goal y, optimal length, with x = column and y = row (0, 0 at the
+top left). ``load_movingai`` takes the first ``n_robots`` rows, the usual MAPF convention.
+The map name inside the scenario is not checked (files get moved); its size is.
+Every problem is a WorldError naming the file and the 1-based line.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from swarm_envs.worlds.world import World, WorldError
+
+PASSABLE = ".GS"
+BLOCKED = "@OTW"
+
+
+def _read_lines(path: str | os.PathLike) -> list[str]:
+    try:
+        return Path(path).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise WorldError(f"{path}: cannot read: {exc}") from None
+
+
+def _header_int(lines: list[str], index: int, key: str, path) -> int:
+    if index >= len(lines):
+        raise WorldError(f"{path}: line {index + 1}: expected '{key} <number>', the file ends")
+    parts = lines[index].split()
+    if len(parts) != 2 or parts[0] != key or not parts[1].isdigit() or int(parts[1]) < 1:
+        raise WorldError(f"{path}: line {index + 1}: expected '{key} <positive number>', "
+                         f"got {lines[index]!r}")
+    return int(parts[1])
+
+
+def load_movingai_map(map_path: str | os.PathLike) -> np.ndarray:
+    """The ``(H, W)`` bool obstacle grid of a MovingAI ``.map`` file (True = blocked)."""
+    lines = _read_lines(map_path)
+    if not lines or lines[0].split() != ["type", "octile"]:
+        got = lines[0] if lines else "an empty file"
+        raise WorldError(f"{map_path}: line 1: expected 'type octile', got {got!r}")
+    height = _header_int(lines, 1, "height", map_path)
+    width = _header_int(lines, 2, "width", map_path)
+    if len(lines) < 4 or lines[3].strip() != "map":
+        got = lines[3] if len(lines) >= 4 else "the end of the file"
+        raise WorldError(f"{map_path}: line 4: expected 'map', got {got!r}")
+    rows = lines[4:]
+    while rows and not rows[-1].strip():
+        rows.pop()
+    if len(rows) != height:
+        raise WorldError(f"{map_path}: line {4 + min(len(rows), height) + 1}: the header says height "
+                         f"{height} but the map has {len(rows)} rows")
+    grid = np.zeros((height, width), dtype=bool)
+    for r, row in enumerate(rows):
+        row = row.rstrip("\r\n")
+        line = 5 + r
+        if len(row) != width:
+            raise WorldError(f"{map_path}: line {line}: row has {len(row)} cells, the header says width "
+                             f"{width}")
+        for c, ch in enumerate(row):
+            if ch in BLOCKED:
+                grid[r, c] = True
+            elif ch not in PASSABLE:
+                raise WorldError(f"{map_path}: line {line}, column {c + 1}: unknown map character "
+                                 f"{ch!r}; expected one of '{PASSABLE}' (passable) or '{BLOCKED}' "
+                                 f"(blocked)")
+    return grid
+
+
+def read_scenario(scen_path: str | os.PathLike) -> list[tuple[int, tuple[int, ...], float]]:
+    """The scenario rows as ``(line, (width, height, sx, sy, gx, gy), optimal_length)``."""
+    lines = _read_lines(scen_path)
+    if not lines or lines[0].split() not in (["version", "1"], ["version", "1.0"]):
+        got = lines[0] if lines else "an empty file"
+        raise WorldError(f"{scen_path}: line 1: expected 'version 1', got {got!r}")
+    out = []
+    for i, text in enumerate(lines[1:], start=2):
+        if not text.strip():
+            continue
+        parts = text.split("\t")
+        if len(parts) != 9:
+            parts = text.split()
+        if len(parts) != 9:
+            raise WorldError(f"{scen_path}: line {i}: expected 9 tab-separated fields (bucket, map, "
+                             f"width, height, start x, start y, goal x, goal y, optimal length), "
+                             f"got {len(parts)}")
+        try:
+            numbers = tuple(int(p) for p in parts[2:8])
+            optimal = float(parts[8])
+            int(parts[0])
+        except ValueError:
+            raise WorldError(f"{scen_path}: line {i}: bucket, width, height and coordinates must be "
+                             f"integers and the optimal length a number: {text!r}") from None
+        out.append((i, numbers, optimal))
+    return out
+
+
+def load_movingai(map_path: str | os.PathLike, scen_path: str | os.PathLike, n_robots: int) -> World:
+    """A World from a map and the first ``n_robots`` rows of a scenario.
+
+    WorldError (file, line) for a bad header or row, a scenario whose map size differs from
+    the map, too few rows, a start or goal outside the map or on an obstacle, and two rows
+    sharing a start or a goal (which MovingAI scenarios can contain; the World forbids it).
+    """
+    if isinstance(n_robots, bool) or not isinstance(n_robots, (int, np.integer)) or n_robots < 1:
+        raise WorldError(f"{scen_path}: n_robots must be a positive integer, got {n_robots!r}")
+    obstacles = load_movingai_map(map_path)
+    height, width = obstacles.shape
+    rows = read_scenario(scen_path)
+    if len(rows) < n_robots:
+        raise WorldError(f"{scen_path}: has {len(rows)} scenario rows, {n_robots} robots need {n_robots}")
+    starts, goals = [], []
+    seen: dict[str, dict[tuple[int, int], tuple[int, int]]] = {"start": {}, "goal": {}}
+    for robot, (line, (w, h, sx, sy, gx, gy), _) in enumerate(rows[:n_robots]):
+        if (w, h) != (width, height):
+            raise WorldError(f"{scen_path}: line {line}: scenario map size {w} x {h} (width x height) "
+                             f"does not match {map_path} ({width} x {height})")
+        for kind, x, y, cells in (("start", sx, sy, starts), ("goal", gx, gy, goals)):
+            if not (0 <= x < width and 0 <= y < height):
+                raise WorldError(f"{scen_path}: line {line}: robot {robot} {kind} (x={x}, y={y}) is "
+                                 f"outside the {width} x {height} map")
+            if obstacles[y, x]:
+                raise WorldError(f"{scen_path}: line {line}: robot {robot} {kind} (x={x}, y={y}) is on an "
+                                 f"obstacle of {map_path}")
+            cell = (y, x)
+            if cell in seen[kind]:
+                other, other_line = seen[kind][cell]
+                raise WorldError(f"{scen_path}: lines {other_line} and {line}: robots {other} and {robot} "
+                                 f"share the {kind} (x={x}, y={y}); use fewer robots or another scenario")
+            seen[kind][cell] = (robot, line)
+            cells.append(cell)
+    name = f"{Path(scen_path).stem}-n{n_robots}"
+    return World(obstacles, np.array(starts, dtype=np.int64), np.array(goals, dtype=np.int64), name=name)
