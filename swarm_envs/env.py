@@ -22,7 +22,7 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from swarm_envs import actions as action_table
 from swarm_envs.config import ConfigError, EnvConfig
-from swarm_envs.core.dynamics import resolve_moves, static_valid
+from swarm_envs.core.dynamics import JointStepper
 from swarm_envs.core.metrics import EpisodeMetrics
 from swarm_envs.core.observations import CHANNELS, ObservationBuilder
 from swarm_envs.core.state import TablesCache, WorldTables
@@ -150,10 +150,10 @@ class SwarmParallelEnv(ParallelEnv):
         cfg = self.config
         self._world = world
         self._tables = self._cache.get(world, cfg.connectivity, cfg.corner_cutting)
-        self._obs_builder = ObservationBuilder(
-            world.obstacles, cfg.obs_radius, self._tables.grid.deltas, self._tables.grid.costs,
-            self._tables.move_masks,
-        )
+        self._obs_builder = ObservationBuilder(world.obstacles, cfg.obs_radius, self._tables.grid.deltas,
+                                               self._tables.first_moves)
+        self._stepper = JointStepper(self._tables.move_masks, self._deltas)
+        self._goal_cells = [tuple(g) for g in world.goals.tolist()]
         n = self.n_robots
         self._pos = world.starts.astype(np.int64).copy()
         self._present = np.ones(n, dtype=bool)
@@ -164,6 +164,7 @@ class SwarmParallelEnv(ParallelEnv):
         self._metrics = EpisodeMetrics(n, float(self._tables.start_distances.sum()))
         self._metrics.start(self._at_goal())
         self.agents = list(self.possible_agents)
+        self._live = np.arange(n)
         if cfg.on_goal == "finish":
             self._finish(self._at_goal())
         self._trail.clear()
@@ -180,74 +181,60 @@ class SwarmParallelEnv(ParallelEnv):
         if not self.agents:
             raise RuntimeError("the episode is over: call reset() before step()")
         cfg, rw = self.config, self.config.rewards
-        n = self.n_robots
+        live, rows = self.agents, self._live
         acted = self._present.copy()
-        joint = np.zeros(n, dtype=np.int64)
-        for agent, action in actions.items():
-            i = self.agent_name_mapping.get(agent)
-            if i is None:
-                raise ValueError(f"unknown agent {agent!r}; agents are robot_0 .. robot_{n - 1}")
-            if not self._present[i]:
-                continue
-            a = int(action)
-            if not 0 <= a < len(self._deltas) or a != action:
-                raise ValueError(f"{agent}: action {action!r} is not in 0..{len(self._deltas) - 1}")
-            joint[i] = a
-        # Robots missing from ``actions`` wait.
+        joint = self._joint_action(actions, acted)
 
-        at_goal_before = self._at_goal() & acted
-        previous = self._pos.copy()
-        targets = self._pos + self._deltas[joint]
-        valid = static_valid(self._pos, joint, self._tables.move_masks) & acted
-        moved = resolve_moves(self._pos, targets, valid, acted, self._occ)
+        at_goal_before = self._at_goal()  # robots off the grid are never at their goal
+        previous = self._pos.copy() if rw.progress else None
+        moved = self._stepper.apply(self._pos, joint, acted, self._occ)
         refused = acted & (joint > 0) & ~moved
-
-        old = self._pos[moved]
-        self._occ[old[:, 0], old[:, 1]] = -1
-        self._pos[moved] = targets[moved]
-        new = self._pos[moved]
-        self._occ[new[:, 0], new[:, 1]] = np.flatnonzero(moved)
         self._t += 1
         self._refused = refused
 
-        at_goal_after = self._at_goal() & acted
+        at_goal_after = self._at_goal()
         self._metrics.record(acted, (joint == 0) & ~at_goal_before, moved, self._move_costs[joint],
                              refused, at_goal_after)
 
-        idx = np.arange(n)
-        dmaps = self._tables.distance_maps
-        reward = np.zeros(n, dtype=np.float64)
-        reward += np.where(refused, rw.refused, 0.0)
+        # Terms are added in a fixed order so rewards stay bit-identical across versions.
+        reward = np.where(refused, rw.refused, 0.0)
         reward += np.where(at_goal_after & ~at_goal_before, rw.arrival, 0.0)
         reward += np.where(at_goal_before & ~at_goal_after, rw.leave_goal, 0.0)
         reward += np.where(acted & ~at_goal_after, rw.step, 0.0)
         if rw.progress:
+            dmaps = self._tables.distance_maps
+            idx = np.arange(self.n_robots)
             before = dmaps[idx, previous[:, 0], previous[:, 1]]
             after = dmaps[idx, self._pos[:, 0], self._pos[:, 1]]
             reward += np.where(acted, rw.progress * (before - after), 0.0)
 
-        live = list(self.agents)
+        truncate = self._t >= cfg.max_steps
         if cfg.on_goal == "stay":
             solved = bool(at_goal_after[acted].all())
             terminated = dict.fromkeys(live, solved)
             if solved and rw.success:
                 reward += np.where(acted, rw.success, 0.0)
+            truncated = dict.fromkeys(live, truncate and not solved)
+            keep = None if not (solved or truncate) else np.zeros(len(rows), dtype=bool)
         else:
             arrived = acted & at_goal_after
-            terminated = {a: bool(arrived[self.agent_name_mapping[a]]) for a in live}
+            gone = arrived[rows]
+            terminated = dict(zip(live, gone.tolist()))
             self._finish(arrived)
             if not self._present.any() and rw.success:
                 reward += np.where(acted, rw.success, 0.0)
-        truncate = self._t >= cfg.max_steps
-        truncated = {a: bool(truncate and not terminated[a]) for a in live}
+            truncated = dict(zip(live, (~gone & truncate).tolist()))
+            keep = None if not (truncate or gone.any()) else ~gone & (not truncate)
 
         if self.render_mode is not None:
             self._trail.append(self._pos.copy())
-        obs = self._observations(live)
-        infos = self._infos(live)
-        rewards = {a: float(reward[self.agent_name_mapping[a]]) for a in live}
+        obs = self._observations(live, rows)
+        infos = self._infos(live, rows)
+        rewards = dict(zip(live, reward[rows].tolist()))
 
-        self.agents = [a for a in live if not (terminated[a] or truncated[a])]
+        if keep is not None:  # someone left: the live list shrinks (a new list, as PettingZoo expects)
+            self.agents = [a for a, k in zip(live, keep.tolist()) if k]
+            self._live = rows[keep]
         if not self.agents:
             summary = self.episode_metrics()
             for a in live:
@@ -255,6 +242,43 @@ class SwarmParallelEnv(ParallelEnv):
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terminated, truncated, infos
+
+    def _joint_action(self, actions: dict, present: np.ndarray) -> np.ndarray:
+        """(N,) int64 actions; robots missing from ``actions`` or off the grid wait.
+
+        The usual call names exactly the live agents in order with integer actions: that is
+        checked and converted with array operations. Anything else takes the per-agent path,
+        which also names the culprit when an agent or action is invalid.
+        """
+        n = self.n_robots
+        joint = np.zeros(n, dtype=np.int64)
+        if len(actions) == len(self.agents) and list(actions) == self.agents:
+            values = np.asarray(list(actions.values()))
+            if values.dtype.kind in "iub":
+                acts = values.astype(np.int64)
+            elif values.dtype.kind == "f":
+                acts = values.astype(np.int64)
+                if not np.array_equal(acts, values):
+                    acts = None
+            else:
+                acts = None
+            if acts is not None and acts.size and (acts.min() < 0 or acts.max() >= len(self._deltas)):
+                acts = None
+            if acts is not None:
+                joint[self._live] = acts
+                joint[~present] = 0
+                return joint
+        for agent, action in actions.items():
+            i = self.agent_name_mapping.get(agent)
+            if i is None:
+                raise ValueError(f"unknown agent {agent!r}; agents are robot_0 .. robot_{n - 1}")
+            if not present[i]:
+                continue
+            a = int(action)
+            if not 0 <= a < len(self._deltas) or a != action:
+                raise ValueError(f"{agent}: action {action!r} is not in 0..{len(self._deltas) - 1}")
+            joint[i] = a
+        return joint
 
     def episode_metrics(self) -> dict:
         """Metrics of the episode so far (the same dict the last step puts in ``infos[a]["episode"]``)."""
@@ -276,33 +300,35 @@ class SwarmParallelEnv(ParallelEnv):
             self._occ[cells[:, 0], cells[:, 1]] = -1
             self._present &= ~gone
 
-    def _observations(self, agents: list[str] | None = None) -> dict[str, np.ndarray]:
-        agents = self.agents if agents is None else agents
-        windows = self._obs_builder.build(self._pos, self._world.goals, self._present,
-                                          self._tables.distance_maps)
-        return {a: windows[self.agent_name_mapping[a]] for a in agents}
+    def _observations(self, agents: list[str] | None = None, rows: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """One (L, 4, S, S) array for the listed agents; each agent gets a view of its row."""
+        if agents is None:
+            agents, rows = self.agents, self._live
+        windows = self._obs_builder.build(self._pos, self._world.goals, self._present, rows)
+        return dict(zip(agents, windows))
 
     def action_masks(self) -> np.ndarray:
         """(N, n_actions) int8: 1 for wait and for moves not blocked by walls, obstacles or corners."""
-        masks = np.ones((self.n_robots, len(self._deltas)), dtype=np.int8)
-        masks[:, 1:] = self._tables.move_masks[self._pos[:, 0], self._pos[:, 1]]
-        return masks
+        return self._tables.action_mask_rows[self._tables.move_codes[self._pos[:, 0], self._pos[:, 1]]]
 
-    def _infos(self, agents: list[str] | None = None) -> dict[str, dict]:
-        agents = self.agents if agents is None else agents
-        masks = self.action_masks()
-        at_goal = (self._pos == self._world.goals).all(axis=1)
-        infos = {}
-        for a in agents:
-            i = self.agent_name_mapping[a]
-            infos[a] = {
-                "position": (int(self._pos[i, 0]), int(self._pos[i, 1])),
-                "goal": (int(self._world.goals[i, 0]), int(self._world.goals[i, 1])),
-                "at_goal": bool(at_goal[i]),
-                "action_mask": masks[i],
-                "refused": bool(self._refused[i]),
-            }
-        return infos
+    def _infos(self, agents: list[str] | None = None, rows: np.ndarray | None = None) -> dict[str, dict]:
+        """Per-agent info dicts, built from whole-array reads.
+
+        ``action_mask`` is a row of one fresh (L, n_actions) array read from the per-world
+        table of masks by cell (``tables.move_codes``), so agents never share an array.
+        """
+        if agents is None:
+            agents, rows = self.agents, self._live
+        pos = self._pos[rows]
+        goals = self._world.goals[rows]
+        at_goal = (pos == goals).all(axis=1).tolist()
+        masks = self._tables.action_mask_rows[self._tables.move_codes[pos[:, 0], pos[:, 1]]]
+        refused = self._refused[rows].tolist()
+        goal_cells = self._goal_cells if len(rows) == self.n_robots else [self._goal_cells[i] for i in rows]
+        return {
+            a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
+            for a, p, g, ag, m, rf in zip(agents, map(tuple, pos.tolist()), goal_cells, at_goal, masks, refused)
+        }
 
     def state(self) -> np.ndarray:
         """Global view (3, H, W) float32: obstacles, robots on the grid, goals of robots on the grid."""

@@ -17,11 +17,125 @@ robot order:
 Following a robot that leaves its cell in the same step is allowed, so rotations of three or
 more robots go through; a rotation of two is a swap and is refused. Swaps and crossings need
 two movers, and refusals only ever stop movers, so they are checked once, in the first round.
+
+The rule runs as one compiled kernel (``_resolve``) over flat cell ids ``row * W + col``:
+a step of 1,024 robots costs tens of microseconds instead of a few dozen NumPy calls, which
+is what dominates small swarms. ``apply_joint_action`` is the environment's entry point (it
+also moves the robots); ``static_valid`` and ``resolve_moves`` expose the two stages on
+their own for tests and tools.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
+
+
+@numba.njit(cache=True, nogil=True)
+def _resolve(pos_id, tgt_id, moving, present, occ, claims, diag_r, diag_c, width):
+    """Clear ``moving[i]`` for every refused robot; ``tgt_id`` ends as each robot's next cell.
+
+    ``pos_id``/``tgt_id``: flat cells (a non-mover's target is its own cell); ``occ``: flat
+    occupancy (robot index or -1); ``claims``: all-zero int32 scratch of one slot per cell,
+    left all-zero again; ``diag_r``/``diag_c``: each robot's move delta (0 for non-diagonal
+    moves is fine: only robots with both non-zero are checked for crossings).
+    """
+    n = pos_id.shape[0]
+    refuse = np.zeros(n, dtype=np.bool_)
+    # Round 1a/1b: swaps and diagonal crossings, against the movers of this step.
+    for i in range(n):
+        if not moving[i]:
+            continue
+        j = occ[tgt_id[i]]
+        if j >= 0 and moving[j] and tgt_id[j] == pos_id[i]:
+            refuse[i] = True
+            continue
+        dr = diag_r[i]
+        dc = diag_c[i]
+        if dr != 0 and dc != 0:
+            side_a = pos_id[i] + dc  # (r, c+dc)
+            side_b = pos_id[i] + dr * width  # (r+dr, c)
+            k = occ[side_a]
+            if k >= 0 and moving[k] and tgt_id[k] == side_b:
+                refuse[i] = True
+                continue
+            k = occ[side_b]
+            if k >= 0 and moving[k] and tgt_id[k] == side_a:
+                refuse[i] = True
+    for i in range(n):
+        if refuse[i]:
+            moving[i] = False
+            tgt_id[i] = pos_id[i]
+    # Round 2..: vertex conflicts. All movers into a doubly claimed cell are refused together.
+    for i in range(n):
+        if present[i]:
+            claims[tgt_id[i]] += 1
+    while True:
+        any_conflict = False
+        for i in range(n):
+            refuse[i] = moving[i] and claims[tgt_id[i]] > 1
+            any_conflict |= refuse[i]
+        if not any_conflict:
+            break
+        for i in range(n):
+            if refuse[i]:
+                moving[i] = False
+                claims[tgt_id[i]] -= 1
+                tgt_id[i] = pos_id[i]
+                claims[pos_id[i]] += 1
+    for i in range(n):
+        claims[tgt_id[i]] = 0
+        claims[pos_id[i]] = 0
+
+
+@numba.njit(cache=True, nogil=True)
+def _joint_step(positions, actions, present, move_masks, deltas, occ, claims, moved):
+    """Static checks, conflict rounds, then the move itself (``positions`` and ``occ`` in place)."""
+    n = positions.shape[0]
+    width = move_masks.shape[1]
+    pos_id = np.empty(n, dtype=np.int64)
+    tgt_id = np.empty(n, dtype=np.int64)
+    dr = np.zeros(n, dtype=np.int64)
+    dc = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        r = positions[i, 0]
+        c = positions[i, 1]
+        pos_id[i] = r * width + c
+        tgt_id[i] = pos_id[i]
+        a = actions[i]
+        moved[i] = False
+        if present[i] and a > 0 and move_masks[r, c, a - 1]:
+            moved[i] = True
+            dr[i] = deltas[a, 0]
+            dc[i] = deltas[a, 1]
+            tgt_id[i] = (r + dr[i]) * width + c + dc[i]
+    _resolve(pos_id, tgt_id, moved, present, occ, claims, dr, dc, width)
+    for i in range(n):
+        if moved[i]:
+            occ[pos_id[i]] = -1
+    for i in range(n):
+        if moved[i]:
+            occ[tgt_id[i]] = i
+            positions[i, 0] += dr[i]
+            positions[i, 1] += dc[i]
+
+
+class JointStepper:
+    """Applies joint actions to one episode's positions; owns the scratch buffers of the kernel."""
+
+    def __init__(self, move_masks: np.ndarray, deltas: np.ndarray) -> None:
+        self.move_masks = np.ascontiguousarray(move_masks)
+        self.deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # action table, wait included
+        h, w = move_masks.shape[:2]
+        self._claims = np.zeros(h * w, dtype=np.int32)
+
+    def apply(self, positions: np.ndarray, actions: np.ndarray, present: np.ndarray,
+              occupancy: np.ndarray) -> np.ndarray:
+        """Move the robots in place (``positions`` (N, 2) int64, ``occupancy`` (H, W) int64); return ``moved``."""
+        moved = np.empty(len(positions), dtype=np.bool_)
+        _joint_step(positions, actions, present, self.move_masks, self.deltas, occupancy.reshape(-1),
+                    self._claims, moved)
+        return moved
 
 
 def static_valid(
@@ -47,61 +161,22 @@ def resolve_moves(
     present: np.ndarray,
     occupancy: np.ndarray,
 ) -> np.ndarray:
-    """Return the mask of robots whose move goes through.
+    """Return the mask of robots whose move goes through (nothing is modified).
 
     positions, targets: (N, 2) int cells; ``moving``: robots that attempt a statically
     valid move (targets of the others are ignored); ``present``: robots on the grid;
     ``occupancy``: (H, W) int, the index of the robot in each cell or -1 (present robots only).
     """
+    positions = np.asarray(positions, dtype=np.int64)
+    targets = np.asarray(targets, dtype=np.int64)
     width = occupancy.shape[1]
-    moving = moving & present
+    present = np.ascontiguousarray(present, dtype=np.bool_)
+    moving = np.ascontiguousarray(moving, dtype=np.bool_) & present
     pos_id = positions[:, 0] * width + positions[:, 1]
     tgt_id = np.where(moving, targets[:, 0] * width + targets[:, 1], pos_id)
-    flat_occ = occupancy.reshape(-1)
-
-    movers = np.flatnonzero(moving)
-    if movers.size == 0:
-        return moving
-    refuse = np.zeros(len(moving), dtype=bool)
-
-    # Round 1a: swaps. The robot standing on my target moves onto my cell.
-    other = flat_occ[tgt_id[movers]]
-    has_other = other >= 0
-    o = other[has_other]
-    m = movers[has_other]
-    swap = moving[o] & (tgt_id[o] == pos_id[m])
-    refuse[m[swap]] = True
-
-    # Round 1b: crossings. My diagonal (r, c) -> (r+dr, c+dc) against the other diagonal of the
-    # same block, in either direction: (r, c+dc) -> (r+dr, c) or (r+dr, c) -> (r, c+dc).
-    d = targets[movers] - positions[movers]
-    diag = (d[:, 0] != 0) & (d[:, 1] != 0)
-    if diag.any():
-        m = movers[diag]
-        r, c = positions[m, 0], positions[m, 1]
-        dr, dc = d[diag, 0], d[diag, 1]
-        side_a = r * width + (c + dc)  # (r, c+dc)
-        side_b = (r + dr) * width + c  # (r+dr, c)
-        crossed = np.zeros(len(m), dtype=bool)
-        for here, there in ((side_a, side_b), (side_b, side_a)):
-            k = flat_occ[here]
-            ok = k >= 0
-            kk = np.where(ok, k, 0)
-            crossed |= ok & moving[kk] & (tgt_id[kk] == there)
-        refuse[m[crossed]] = True
-
-    moving = moving & ~refuse
-    tgt_id = np.where(moving, tgt_id, pos_id)
-
-    # Round 2..: vertex conflicts, cascading until every claimed cell has one claimant.
-    present_idx = np.flatnonzero(present)
-    while True:
-        claims = tgt_id[present_idx]
-        uniq, inverse, counts = np.unique(claims, return_inverse=True, return_counts=True)
-        doubled = np.zeros(len(moving), dtype=bool)
-        doubled[present_idx] = counts[inverse] > 1
-        conflict = moving & doubled
-        if not conflict.any():
-            return moving
-        moving = moving & ~conflict
-        tgt_id = np.where(conflict, pos_id, tgt_id)
+    d = np.where(moving[:, None], targets - positions, 0)
+    claims = np.zeros(occupancy.size, dtype=np.int32)
+    occ = np.ascontiguousarray(occupancy, dtype=np.int64).reshape(-1)
+    _resolve(pos_id, tgt_id, moving, present, occ, claims, np.ascontiguousarray(d[:, 0]),
+             np.ascontiguousarray(d[:, 1]), width)
+    return moving

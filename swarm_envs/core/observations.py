@@ -9,80 +9,93 @@ Each robot sees a ``(4, 2r+1, 2r+1)`` float32 window centred on its cell:
 | 2 | goal | 1 on the robot's own goal; a goal outside the window is projected onto the window border along the line from the robot to it |
 | 3 | shortest path | 1 on the neighbour cells that begin a shortest path to the goal (all of them on ties); at the goal, 1 on the centre |
 
-Channel 3 is read from the robot's distance map (exact shortest distances to its goal,
-computed once per reset): a neighbour starts a shortest path when the move to it is allowed
-and ``d(neighbour) + w(move) == d(here)``. Windows are gathered with one fancy-indexing call
-per channel over all robots; there is no per-robot Python loop.
+Channel 3 comes from the per-world tables (``core.state``): for every robot and cell, a bit
+per move that begins a shortest path to the robot's goal (a neighbour starts a shortest path
+when the move to it is allowed and ``d(neighbour) + w(move) == d(here)``), one byte per
+robot and cell instead of a float32 distance.
+
+All windows are written by one compiled kernel straight into the (L, 4, S, S) array the
+environment hands out (one view per agent); padding the obstacle grid by ``r`` makes the
+border a plain copy, so the kernel has no bounds checks. The per-robot reference it is
+tested against is in ``tests/env/test_throughput_equivalence.py``.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 CHANNELS = ("obstacles", "robots", "goal", "shortest_path")
-_TOL = 1e-3  # edge weights differ by >= 0.41, float32 distances are exact to ~1e-4 on any grid we build
+
+
+@numba.njit(cache=True, nogil=True)
+def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, first_moves, deltas, radius,
+            out):
+    """Fill ``out[j]`` with the window of robot ``rows[j]``.
+
+    ``padded_robots`` is an all-zero float32 scratch of the padded grid's shape; it is marked
+    with the present robots here and cleared again before returning.
+    """
+    size = 2 * radius + 1
+    n = positions.shape[0]
+    for i in range(n):
+        if present[i]:
+            padded_robots[positions[i, 0] + radius, positions[i, 1] + radius] = 1.0
+    n_moves = deltas.shape[0]
+    for j in range(rows.shape[0]):
+        i = rows[j]
+        r0 = positions[i, 0]  # the window's top-left corner in padded coordinates
+        c0 = positions[i, 1]
+        for a in range(size):
+            for b in range(size):
+                out[j, 0, a, b] = padded_obstacles[r0 + a, c0 + b]
+                out[j, 1, a, b] = padded_robots[r0 + a, c0 + b]
+                out[j, 2, a, b] = 0.0
+                out[j, 3, a, b] = 0.0
+        out[j, 1, radius, radius] = 0.0
+        if not present[i]:
+            out[j, 0] = 0.0
+            out[j, 1] = 0.0
+            continue
+        dr = goals[i, 0] - r0
+        dc = goals[i, 1] - c0
+        reach = max(abs(dr), abs(dc))
+        if reach > radius:
+            scale = radius / reach
+            out[j, 2, radius + int(np.rint(dr * scale)), radius + int(np.rint(dc * scale))] = 1.0
+        else:
+            out[j, 2, radius + dr, radius + dc] = 1.0
+        if reach == 0:
+            out[j, 3, radius, radius] = 1.0
+        elif radius >= 1:
+            bits = first_moves[i, r0, c0]
+            for k in range(n_moves):
+                if bits & (1 << k):
+                    out[j, 3, radius + deltas[k, 0], radius + deltas[k, 1]] = 1.0
+    for i in range(n):
+        if present[i]:
+            padded_robots[positions[i, 0] + radius, positions[i, 1] + radius] = 0.0
 
 
 class ObservationBuilder:
-    def __init__(self, obstacles: np.ndarray, radius: int, deltas: np.ndarray, costs: np.ndarray,
-                 move_masks: np.ndarray) -> None:
+    """Windows of one world: the padded obstacle grid is built once per reset."""
+
+    def __init__(self, obstacles: np.ndarray, radius: int, deltas: np.ndarray, first_moves: np.ndarray) -> None:
         self.radius = radius
         self.size = 2 * radius + 1
         self.shape = (len(CHANNELS), self.size, self.size)
         self._padded_obstacles = np.pad(obstacles.astype(np.float32), radius, constant_values=1.0)
-        self._offsets = np.arange(-radius, radius + 1)
-        self._deltas = np.asarray(deltas, dtype=np.int64)  # moves without wait
-        self._costs = np.asarray(costs, dtype=np.float32)
-        self._move_masks = move_masks
-        h, w = obstacles.shape
-        self._padded_robots = np.zeros((h + 2 * radius, w + 2 * radius), dtype=np.float32)
+        self._padded_robots = np.zeros_like(self._padded_obstacles)
+        self._deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # moves without wait; bit k = row k
+        self._first_moves = first_moves
 
     def build(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
-              distance_maps: np.ndarray) -> np.ndarray:
-        """(N, 4, S, S) float32 windows for every robot (rows of absent robots are all-zero but obstacles)."""
-        n = len(positions)
-        r = self.radius
-        obs = np.zeros((n,) + self.shape, dtype=np.float32)
-        if n == 0:
-            return obs
-        rows = positions[:, 0, None] + self._offsets + r  # padded coordinates, (N, S)
-        cols = positions[:, 1, None] + self._offsets + r
-        rr, cc = rows[:, :, None], cols[:, None, :]
-        obs[:, 0] = self._padded_obstacles[rr, cc]
-
-        robots = self._padded_robots
-        robots.fill(0.0)
-        here = positions[present]
-        robots[here[:, 0] + r, here[:, 1] + r] = 1.0
-        obs[:, 1] = robots[rr, cc]
-        obs[:, 1, r, r] = 0.0
-
-        idx = np.arange(n)
-        rel = goals - positions
-        reach = np.abs(rel).max(axis=1)
-        scale = np.where(reach > r, r / np.maximum(reach, 1), 1.0)
-        proj = np.rint(rel * scale[:, None]).astype(np.int64)
-        obs[idx, 2, proj[:, 0] + r, proj[:, 1] + r] = 1.0
-
-        if r >= 1:
-            self._shortest_path_channel(obs, positions, distance_maps)
-        at_goal = reach == 0
-        obs[at_goal, 3, r, r] = 1.0
-        obs[~present] = 0.0
-        return obs
-
-    def _shortest_path_channel(self, obs: np.ndarray, positions: np.ndarray, dmaps: np.ndarray) -> None:
-        n = len(positions)
-        h, w = dmaps.shape[1:]
-        idx = np.arange(n)
-        d_here = dmaps[idx, positions[:, 0], positions[:, 1]]
-        nb = positions[:, None, :] + self._deltas[None, :, :]  # (N, K, 2)
-        nr = np.clip(nb[:, :, 0], 0, h - 1)
-        nc = np.clip(nb[:, :, 1], 0, w - 1)
-        d_nb = dmaps[idx[:, None], nr, nc]
-        allowed = self._move_masks[positions[:, 0], positions[:, 1]]  # (N, K)
-        on_path = allowed & (np.abs(d_nb + self._costs[None, :] - d_here[:, None]) < _TOL)
-        on_path &= np.isfinite(d_here)[:, None]
-        ii, kk = np.nonzero(on_path)
-        r = self.radius
-        obs[ii, 3, self._deltas[kk, 0] + r, self._deltas[kk, 1] + r] = 1.0
+              rows: np.ndarray | None = None) -> np.ndarray:
+        """(L, 4, S, S) float32 windows of robots ``rows`` (default all; absent robots get all-zero rows)."""
+        if rows is None:
+            rows = np.arange(len(positions))
+        out = np.empty((len(rows),) + self.shape, dtype=np.float32)
+        if len(rows):
+            _gather(rows, positions, goals, present, self._padded_obstacles, self._padded_robots,
+                    self._first_moves, self._deltas, self.radius, out)
+        return out

@@ -1,18 +1,56 @@
 """What a reset needs, computed once per world and reused while the world stays the same.
 
-A fixed-world environment pays for its distance maps and move masks once; a generator spec
-draws a new world each reset and pays each time. The maps are (N, H, W) float32: 4 bytes per
-robot per cell (256 MiB for 1,024 robots on 256 x 256), the environment's largest buffer.
+A fixed-world environment pays for its tables once; a generator spec draws a new world each
+reset and pays each time. The shortest-path channel needs, per robot and cell, only which
+moves begin a shortest path to the robot's goal, so the tables keep that as one bit per move
+(``first_moves``, (N, H, W) uint8: 64 MiB for 1,024 robots on 256 x 256) and not the
+(N, H, W) float32 distance maps (256 MiB there). Each robot's map is computed into one
+reused buffer, turned into bits and dropped. ``distance_maps`` is still there for
+centralized policies and the progress reward: built on first access, then kept.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
+from swarm_envs.planning import _kernels as K
 from swarm_envs.planning.grid import GridGraph
+from swarm_envs.planning.search import cell_index, flat_graph
 from swarm_envs.worlds.world import World, WorldError
+
+# A neighbour begins a shortest path when d(nb) + w(move) == d(here). Distances are compared
+# as the float32 maps hold them; their rounding (~1e-4 on our grids) is far below 1e-3 and
+# the two edge weights differ by 0.41, so the tolerance only absorbs rounding.
+_TOL = np.float32(1e-3)
+
+
+@numba.njit(cache=True, nogil=True)
+def _first_moves_fill(masks, dflat, costs, goals, starts, out, start_d):
+    """Per goal: distances into a shared buffer, then ``out[i, v]`` = bits of shortest first moves."""
+    n_cells, n_moves = masks.shape
+    dist = np.empty(n_cells, dtype=np.float64)
+    d32 = np.empty(n_cells, dtype=np.float32)
+    qn1 = np.empty(n_cells + 1, dtype=np.int32)
+    qk1 = np.empty(n_cells + 1, dtype=np.float64)
+    qn2 = np.empty(n_cells + 1, dtype=np.int32)
+    qk2 = np.empty(n_cells + 1, dtype=np.float64)
+    c32 = costs.astype(np.float32)
+    for i in range(goals.shape[0]):
+        K.distance_fill(masks, dflat, costs, goals[i], dist, qn1, qk1, qn2, qk2)
+        for v in range(n_cells):
+            d32[v] = dist[v]
+        start_d[i] = d32[starts[i]]
+        for v in range(n_cells):
+            here = d32[v]
+            bits = 0
+            if here < np.inf:
+                for k in range(n_moves):
+                    if masks[v, k] and abs(d32[v + dflat[k]] + c32[k] - here) < _TOL:
+                        bits |= 1 << k
+            out[i, v] = bits
 
 
 @dataclass(frozen=True)
@@ -20,16 +58,36 @@ class WorldTables:
     world: World
     grid: GridGraph
     move_masks: np.ndarray  # (H, W, n_moves) bool
-    distance_maps: np.ndarray  # (N, H, W) float32, distance to each robot's goal
+    first_moves: np.ndarray  # (N, H, W) uint8: bit k set = move k (action k + 1) begins a shortest path
     start_distances: np.ndarray  # (N,) float64, single-robot shortest path lengths
+    move_codes: np.ndarray  # (H, W) int64: the cell's move mask as bits, an index into action_mask_rows
+    action_mask_rows: np.ndarray  # (2**n_moves, n_actions) int8: action masks (wait first) by code
+    _distance_maps: list = field(default_factory=list, repr=False, compare=False)
+
+    @property
+    def distance_maps(self) -> np.ndarray:
+        """(N, H, W) float32 distance to each robot's goal (inf where unreachable); built on first use."""
+        if not self._distance_maps:
+            from swarm_envs.planning import distance_maps
+
+            dmaps = distance_maps(self.grid, self.world.goals, dtype=np.float32)
+            dmaps.setflags(write=False)
+            self._distance_maps.append(dmaps)
+        return self._distance_maps[0]
 
     @classmethod
     def build(cls, world: World, connectivity: int, corner_cutting: bool) -> WorldTables:
-        from swarm_envs.planning import distance_maps
-
         grid = GridGraph(world.obstacles, connectivity=connectivity, corner_cutting=corner_cutting)
-        dmaps = distance_maps(grid, world.goals, dtype=np.float32)
-        start_d = dmaps[np.arange(world.n_robots), world.starts[:, 0], world.starts[:, 1]].astype(np.float64)
+        if len(grid.deltas) > 8:
+            raise ValueError(f"first-move bits hold 8 moves, connectivity {connectivity} has {len(grid.deltas)}")
+        h, w = grid.shape
+        goals = np.array([cell_index(grid, g, "goal") for g in world.goals], dtype=np.int64)
+        starts = np.array([cell_index(grid, s, "start") for s in world.starts], dtype=np.int64)
+        first = np.empty((world.n_robots, h * w), dtype=np.uint8)
+        start_d = np.empty(world.n_robots, dtype=np.float64)
+        if world.n_robots:
+            masks, dflat, costs, _ = flat_graph(grid)
+            _first_moves_fill(masks, dflat, costs, goals, starts, first, start_d)
         bad = np.flatnonzero(~np.isfinite(start_d))
         if bad.size:
             i = int(bad[0])
@@ -38,8 +96,25 @@ class WorldTables:
                 f"from its start {tuple(map(int, world.starts[i]))} "
                 f"({connectivity}-connected, corner cutting {'on' if corner_cutting else 'off'})"
             )
-        dmaps.setflags(write=False)
-        return cls(world, grid, grid.move_masks(), dmaps, start_d)
+        first = first.reshape(world.n_robots, h, w)
+        first.setflags(write=False)
+        start_d.setflags(write=False)
+        move_masks = grid.move_masks()
+        codes = (move_masks.astype(np.int64) << np.arange(move_masks.shape[2])).sum(axis=2)
+        return cls(world, grid, move_masks, first, start_d, codes, action_mask_rows(move_masks.shape[2]))
+
+
+def action_mask_rows(n_moves: int) -> np.ndarray:
+    """(2**n_moves, n_moves + 1) int8: every possible action mask, row = bits of the allowed moves.
+
+    A cell's action mask depends on the cell alone, so the masks of all robots are one
+    fancy-indexed read of this table by ``move_codes``.
+    """
+    codes = np.arange(2**n_moves)[:, None]
+    rows = np.ones((2**n_moves, n_moves + 1), dtype=np.int8)
+    rows[:, 1:] = (codes >> np.arange(n_moves)) & 1
+    rows.setflags(write=False)
+    return rows
 
 
 class TablesCache:

@@ -28,7 +28,9 @@ class GridGraph:
     _masks: np.ndarray | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        blocked = np.ascontiguousarray(self.blocked, dtype=bool)
+        # A private read-only copy: freezing the caller's own array in place would surprise them,
+        # and a graph whose obstacles can change under it would invalidate the cached masks.
+        blocked = np.array(self.blocked, dtype=bool, copy=True, order="C")
         if blocked.ndim != 2 or blocked.size == 0:
             raise ValueError(f"blocked must be a non-empty 2-D array, got shape {blocked.shape}")
         blocked.setflags(write=False)
@@ -71,10 +73,13 @@ class GridGraph:
         return self.in_bounds(cell) and not self.blocked[int(cell[0]), int(cell[1])]
 
     def move_allowed(self, cell, delta) -> bool:
-        """Whether a single move from ``cell`` by ``delta`` stays on free cells and obeys the corner rule."""
+        """Whether ``delta`` is one of this graph's moves and, from ``cell``, stays on free cells and
+        obeys the corner rule. A diagonal in a 4-connected graph, a wait or a jump is never a move."""
         r, c = int(cell[0]), int(cell[1])
         dr, dc = int(delta[0]), int(delta[1])
-        if not self.is_free((r + dr, c + dc)):
+        if max(abs(dr), abs(dc)) != 1 or (self.connectivity == 4 and dr != 0 and dc != 0):
+            return False
+        if not self.is_free((r, c)) or not self.is_free((r + dr, c + dc)):
             return False
         if dr != 0 and dc != 0 and not self.corner_cutting:
             return self.is_free((r + dr, c)) and self.is_free((r, c + dc))
@@ -84,7 +89,7 @@ class GridGraph:
         """Reachable neighbours of a cell with their edge weights (readable reference, not a hot path)."""
         r, c = int(cell[0]), int(cell[1])
         out = []
-        for (dr, dc), w in zip(self.deltas, self.costs):
+        for (dr, dc), w in zip(self.deltas, self.costs, strict=True):
             if self.move_allowed((r, c), (dr, dc)):
                 out.append(((r + int(dr), c + int(dc)), float(w)))
         return out
@@ -118,7 +123,7 @@ class GridGraph:
         """Sum of edge weights along a path; raises ValueError if a step is not an edge of this graph."""
         path = np.asarray(path, dtype=np.int64).reshape(-1, 2)
         total = 0.0
-        for a, b in zip(path[:-1], path[1:]):
+        for a, b in zip(path[:-1], path[1:], strict=True):
             d = b - a
             if np.abs(d).max() > 1 or not d.any():
                 raise ValueError(f"cells {tuple(a)} and {tuple(b)} are not neighbours")

@@ -87,7 +87,8 @@ def as_grid(grid) -> GridGraph:
 def cell_index(grid: GridGraph, cell, what: str = "cell") -> int:
     """Flat index ``row * W + col`` of a free cell; ``ValueError`` naming the cell otherwise."""
     arr = np.asarray(cell)
-    if arr.shape != (2,) or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+    numeric = np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)
+    if arr.shape != (2,) or not numeric:
         raise ValueError(f"{what} must be a (row, col) pair, got {cell!r}")
     if np.issubdtype(arr.dtype, np.floating) and not np.all(arr == np.round(arr)):
         raise ValueError(f"{what} must have integer coordinates, got {cell!r}")

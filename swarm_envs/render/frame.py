@@ -1,15 +1,19 @@
 """Offscreen frames of a grid world: an (H * cs, W * cs, 3) uint8 picture per step.
 
 Look (thesis section 2.1): obstacles dark, free cells light, start cells blue, goal cells green. Each
-robot has its own colour from a fixed palette and is drawn as a filled circle in its cell, with a
-trail of its recent cells blended toward the background (older = paler). A robot standing on its own
-goal gets a green ring; the goal of a finished (inactive) robot is filled in solid green. When a cell
-is both a start and a goal it is drawn as a goal. Thin grid lines appear from 8 px per cell.
+robot has its own colour and is drawn as a filled disc in its cell; from 8 px a cell, its goal carries
+a small square of that colour so one can see whose goal it is. The path a robot took over the last
+``trail_length`` steps is drawn as a fading trail in its colour (the oldest part palest): a line
+through the cell centres on cells of 6 px and more, whole cells blended toward the robot colour below
+that. A robot on its own goal gets a green ring (a green square on small cells); a finished robot
+(``active`` False, "finish" mode) is not drawn and its goal is filled in solid dark green. A cell that
+is both a start and a goal is drawn as a goal. Thin grid lines appear from 8 px a cell.
 
-Speed: the static picture (cells, grid lines) is built once. Per frame it is blitted onto an
-offscreen ``pygame.Surface`` and trails (and robots on small cells) are painted as whole cell blocks
-with numpy fancy indexing into the surface's pixels; on cells of 8 px and more robots are drawn with
-``pygame.draw`` / ``pygame.gfxdraw`` circles. The display is never initialised.
+Speed (a 256 x 256 world with 1024 robots is a 1024 x 1024 frame; see ``benchmarks/render.py``): the
+static picture is built once per renderer, i.e. once per world. Per frame it is blitted onto an
+offscreen ``pygame.Surface``; trails and, on small cells, robots are painted with numpy fancy indexing
+into the surface's pixels, every robot at once; on cells of 8 px and more robots are anti-aliased
+``pygame.gfxdraw`` circles. The display is never initialised.
 """
 
 from __future__ import annotations
@@ -17,7 +21,6 @@ from __future__ import annotations
 import colorsys
 
 import numpy as np
-
 import pygame
 import pygame.gfxdraw
 
@@ -32,17 +35,23 @@ GOAL_REACHED = (40, 165, 75)
 GOAL_RING = (20, 150, 50)
 GRID_SHADE = 0.82  # grid lines: the cell colour times this
 
-TRAIL_NEWEST = 0.5  # blend weight of the robot colour in the newest trail cell ...
-TRAIL_OLDEST = 0.1  # ... and in a cell trail_length steps old
+# Blend weight of the robot colour in the newest and in the oldest part of a trail. Lines are thin, so
+# they need more colour than whole-cell trails to be seen.
+TRAIL_CELL_NEWEST, TRAIL_CELL_OLDEST = 0.6, 0.12
+TRAIL_LINE_NEWEST, TRAIL_LINE_OLDEST = 0.85, 0.15
 
 MAX_FRAME_SIDE = 1024
 MIN_CELL, MAX_CELL = 2, 32
-GRID_MIN_CELL = 8  # grid lines, and pygame circles instead of pixel masks, from this cell size
+GRID_MIN_CELL = 8  # grid lines, goal owner squares and pygame circles from this cell size
+LINE_MIN_CELL = 6  # trails as lines through cell centres from this cell size, whole cells below
 
 ROBOT_RADIUS = 0.36  # of the cell size, circle robots
-RING_OUTER = 0.48  # outer radius of the at-goal ring, of the cell size
+ROBOT_ON_GOAL_RADIUS = 0.3  # smaller, to leave room for the green ring
+GOAL_OWNER = 0.25  # side of the robot-coloured square in a goal cell, of the cell size
+TRAIL_WIDTH = 0.16  # trail line width, of the cell size (at least 2 px)
 
-_GOLDEN = 0.618033988749895
+_RGB_MASKS = (0x0000FF, 0x00FF00, 0xFF0000, 0)
+_PLASTIC = 1.2207440846057596  # root of x**3 = x + 1; steps of the R3 sequence
 
 
 def auto_cell_size(height: int, width: int) -> int:
@@ -51,26 +60,43 @@ def auto_cell_size(height: int, width: int) -> int:
 
 
 def robot_palette(n: int) -> np.ndarray:
-    """(n, 3) uint8 robot colours, deterministic in ``n``.
+    """(n, 3) uint8 robot colours, deterministic in ``n``, pairwise distinct (checked up to 4096).
 
-    Up to 12 robots: evenly spaced hues. More: golden-ratio hue stepping, cycling through three
-    saturation/brightness levels so neighbouring indices differ in more than hue.
+    Up to 12 robots: evenly spaced saturated hues, as in the thesis figures. More: hue, saturation and
+    brightness follow the three-dimensional golden (R3) low-discrepancy sequence, so colours spread over
+    the whole space instead of repeating a few hues, and neighbouring indices differ in all three.
+    Brightness stays in [0.7, 0.95] and saturation at or above 0.55 so no robot fades into the
+    near-white free cells or looks like a dark obstacle.
     """
-    levels = ((0.9, 0.95), (0.7, 0.78), (1.0, 0.62))
-    colours = np.empty((n, 3), dtype=np.uint8)
-    for i in range(n):
-        if n <= 12:
-            hue, (sat, val) = i / n, levels[0]
-        else:
-            hue, (sat, val) = (i * _GOLDEN) % 1.0, levels[i % 3]
-        colours[i] = np.round(np.array(colorsys.hsv_to_rgb(hue, sat, val)) * 255)
-    return colours
+    i = np.arange(n)
+    if n <= 12:
+        hsv = np.stack([i / max(n, 1), np.full(n, 0.9), np.full(n, 0.95)], axis=1)
+    else:
+        step = 1.0 / _PLASTIC ** np.arange(1, 4)
+        u = (0.5 + i[:, None] * step[None, :]) % 1.0
+        hsv = np.stack([u[:, 0], 0.55 + 0.45 * u[:, 1], 0.7 + 0.25 * u[:, 2]], axis=1)
+    rgb = np.array([colorsys.hsv_to_rgb(*row) for row in hsv], dtype=np.float64).reshape(n, 3)
+    return np.round(rgb * 255).astype(np.uint8)
+
+
+def _rgb_surface(width: int, height: int) -> pygame.Surface:
+    """A 24-bit surface whose bytes are R, G, B in memory, so a frame is read out with one memcpy.
+
+    (On a big-endian machine the bytes come out B, G, R; ``pixels3d`` still reads them correctly,
+    only slower.)
+    """
+    return pygame.Surface((width, height), 0, 24, _RGB_MASKS)
 
 
 def _disc(cs: int, radius: float) -> np.ndarray:
     """(cs, cs) bool: pixels whose centre lies within ``radius`` of the cell centre."""
     d = np.arange(cs) + 0.5 - cs / 2
     return d[:, None] ** 2 + d[None, :] ** 2 <= radius**2
+
+
+def _fade(age: np.ndarray, span: int, newest: float, oldest: float) -> np.ndarray:
+    """Blend weight of a trail part ``age`` steps old (1 = newest), linear down to ``oldest`` at ``span``."""
+    return (newest - (newest - oldest) * (age - 1) / max(span - 1, 1)).astype(np.float32)
 
 
 class FrameRenderer:
@@ -101,25 +127,43 @@ class FrameRenderer:
         self.trail_length = max(int(trail_length), 0)
         self.palette = robot_palette(self.n_robots)
 
-        # The static picture, plain and with every goal drawn as reached.
+        # The static picture. Below GRID_MIN_CELL every cell is one flat colour, so frames are composed
+        # at one pixel per cell and scaled up by SDL; from GRID_MIN_CELL the full-size picture (grid
+        # lines, goal owner squares) is kept, plain and with every goal drawn as reached.
         cells = np.empty((self.height, self.width, 3), dtype=np.uint8)
         cells[:] = FREE
         cells[obstacles] = OBSTACLE
         cells[starts[:, 0], starts[:, 1]] = START
-        self._background = self._upscale(cells, GOAL)
-        self._background_reached = self._upscale(cells, GOAL_REACHED)
-        self._background_surface = pygame.surfarray.make_surface(self._background.swapaxes(0, 1))
-        self._surface = pygame.Surface(self._background_surface.get_size(), 0, 32)
+        cells[self.goals[:, 0], self.goals[:, 1]] = GOAL
+        self._cell_colours = cells
+        self._per_cell = cs < GRID_MIN_CELL
+        self._surface = _rgb_surface(self.width * cs, self.height * cs)
+        if self._per_cell:
+            self._cell_surface = _rgb_surface(self.width, self.height)
+        else:
+            self._background = self._upscale(cells, GOAL, owners=True)
+            self._background_reached = self._upscale(cells, GOAL_REACHED, owners=False)
+            self._background_surface = _rgb_surface(self.width * cs, self.height * cs)
+            pygame.surfarray.blit_array(self._background_surface, self._background.swapaxes(0, 1))
 
         # Pixel offsets of one cell block, and the robot shapes used on small cells.
         self._dy = np.arange(cs)[None, :, None]
         self._dx = np.arange(cs)[None, None, :]
         # Up to 4 px a robot fills its cell (a cut-off disc reads as a "+"), above that a disc.
-        self._robot_mask = np.ones((cs, cs), dtype=bool) if cs <= 4 else _disc(cs, 0.45 * cs)
+        self._robot_fills_cell = cs <= 4
+        self._robot_mask = np.ones((cs, cs), dtype=bool) if self._robot_fills_cell else _disc(cs, 0.45 * cs)
         inner = _disc(cs, 0.3 * cs)
         if not inner.any():  # 2 px cells: a checkerboard of robot colour and ring green
             inner = (np.arange(cs)[:, None] + np.arange(cs)[None, :]) % 2 == 0
         self._robot_on_goal_mask = inner
+        # Trail lines: sample points along a centre-to-centre segment and a square brush around each.
+        self._line_t = np.linspace(0.0, 1.0, cs + 1, dtype=np.float32)
+        width = max(int(round(TRAIL_WIDTH * cs)), 2)
+        self._brush = np.arange(width) - (width - 1) // 2
+        # Newest-wins buffers for overlapping trails: per pixel for lines, per cell for whole cells.
+        lines = cs >= LINE_MIN_CELL
+        self._zbuffer = np.empty((self.height * cs * self.width * cs) if lines else self.height * self.width,
+                                 dtype=np.int64)
 
     # -- public ------------------------------------------------------------------------------------
     @property
@@ -131,7 +175,8 @@ class FrameRenderer:
 
         ``positions`` (N, 2) current cells; ``active`` (N,) bool, inactive robots are finished: not
         drawn, no trail, their goal drawn as reached. ``trail`` (K, N, 2) the last K positions oldest
-        first (only the newest ``trail_length`` are used; rows of inactive robots are ignored).
+        first, the newest usually equal to ``positions`` (only the newest ``trail_length`` are used;
+        rows of inactive robots are ignored).
         """
         n = self.n_robots
         positions = np.asarray(positions, dtype=np.intp).reshape(n, 2)
@@ -142,22 +187,42 @@ class FrameRenderer:
             trail = np.asarray(trail, dtype=np.intp).reshape(-1, n, 2)[-self.trail_length :]
         robots = np.flatnonzero(active)
         self._check_in_grid(positions[robots], "positions")
+        self._check_in_grid(trail[:, robots].reshape(-1, 2), "trail")
+        lines = self.cell_size >= LINE_MIN_CELL
 
         surface = self._surface
-        surface.blit(self._background_surface, (0, 0))
+        if self._per_cell:
+            cells = self._cell_colours.copy()
+            done = self.goals[~active]
+            cells[done[:, 0], done[:, 1]] = GOAL_REACHED
+            if not lines:
+                self._paint_trail_cells(cells, positions, robots, trail)
+            if self._robot_fills_cell:
+                at_goal = np.all(positions[robots] == self.goals[robots], axis=1)
+                cells[positions[robots, 0], positions[robots, 1]] = np.where(
+                    at_goal[:, None], np.array(GOAL_RING, dtype=np.uint8), self.palette[robots])
+            pygame.surfarray.blit_array(self._cell_surface, cells.swapaxes(0, 1))
+            pygame.transform.scale(self._cell_surface, surface.get_size(), surface)
+        else:
+            surface.blit(self._background_surface, (0, 0))
         pixels = pygame.surfarray.pixels3d(surface).swapaxes(0, 1)  # (H_px, W_px, 3) view, locks surface
         try:
-            done = self.goals[~active]
-            rows, cols = self._blocks(done)
-            pixels[rows, cols] = self._background_reached[rows, cols]
-            self._paint_trails(pixels, positions, robots, trail)
-            if self.cell_size < GRID_MIN_CELL:
+            if not self._per_cell:
+                rows, cols = self._blocks(self.goals[~active])
+                pixels[rows, cols] = self._background_reached[rows, cols]
+            if lines:
+                self._paint_trail_lines(pixels, positions, robots, trail)
+            if self._per_cell:
                 self._paint_small_robots(pixels, positions, robots)
         finally:
             del pixels
-        if self.cell_size >= GRID_MIN_CELL:
+        if not self._per_cell:
             self._draw_circle_robots(surface, positions, robots)
-        return np.array(pygame.surfarray.pixels3d(surface).swapaxes(0, 1), order="C")
+        view = pygame.surfarray.pixels3d(surface)
+        try:
+            return np.array(view.swapaxes(0, 1), order="C")  # one memcpy: the surface is packed R, G, B
+        finally:
+            del view
 
     # -- building blocks ---------------------------------------------------------------------------
     def _cells(self, cells: np.ndarray, name: str) -> np.ndarray:
@@ -166,11 +231,13 @@ class FrameRenderer:
         return cells
 
     def _check_in_grid(self, cells: np.ndarray, name: str) -> None:
-        bad = (cells[:, 0] < 0) | (cells[:, 0] >= self.height) | (cells[:, 1] < 0) | (cells[:, 1] >= self.width)
+        rows, cols = cells[:, 0], cells[:, 1]
+        bad = (rows < 0) | (rows >= self.height) | (cols < 0) | (cols >= self.width)
         if bad.any():
-            raise ValueError(f"{name}: cell {tuple(cells[bad][0])} is outside the {self.height}x{self.width} grid")
+            cell = tuple(int(v) for v in cells[np.flatnonzero(bad)[0]])
+            raise ValueError(f"{name}: cell {cell} is outside the {self.height}x{self.width} grid")
 
-    def _upscale(self, cells: np.ndarray, goal_colour: tuple[int, int, int]) -> np.ndarray:
+    def _upscale(self, cells: np.ndarray, goal_colour: tuple[int, int, int], owners: bool) -> np.ndarray:
         cells = cells.copy()
         cells[self.goals[:, 0], self.goals[:, 1]] = goal_colour
         cs = self.cell_size
@@ -180,6 +247,13 @@ class FrameRenderer:
             line[::cs, :] = line[-1, :] = True
             line[:, ::cs] = line[:, -1] = True
             image[line] = (image[line] * GRID_SHADE).astype(np.uint8)
+            if owners and self.n_robots:
+                side = max(int(round(GOAL_OWNER * cs)), 2)
+                offset = (cs - side) // 2
+                d = np.arange(side)
+                rows = (self.goals[:, 0] * cs + offset)[:, None, None] + d[None, :, None]
+                cols = (self.goals[:, 1] * cs + offset)[:, None, None] + d[None, None, :]
+                image[rows, cols] = self.palette[:, None, None, :]
         return image
 
     def _blocks(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -189,56 +263,115 @@ class FrameRenderer:
         cols = cells[:, 1, None, None] * cs + self._dx
         return tuple(np.broadcast_arrays(rows, cols))
 
-    def _paint_trails(self, pixels: np.ndarray, positions: np.ndarray, robots: np.ndarray,
-                      trail: np.ndarray) -> None:
+    def _paint_trail_cells(self, cells: np.ndarray, positions: np.ndarray, robots: np.ndarray,
+                           trail: np.ndarray) -> None:
+        """Small cells, on the (H, W, 3) cell picture: each cell a robot stood on, blended by age."""
         k = len(trail)
         if k == 0 or len(robots) == 0:
             return
         steps = np.repeat(np.arange(k), len(robots))  # oldest step first, robots in index order
         who = np.tile(robots, k)
-        cells = trail[steps, who]
-        self._check_in_grid(cells, "trail")
-        flat = cells[:, 0] * self.width + cells[:, 1]
-        # Each cell once: its newest entry, and none under a robot (the robot covers it).
-        _, last = np.unique(flat[::-1], return_index=True)
-        keep = len(flat) - 1 - last
-        occupied = positions[robots, 0] * self.width + positions[robots, 1]
-        keep = keep[~np.isin(flat[keep], occupied)]
+        visited = trail[steps, who]
+        flat = visited[:, 0] * self.width + visited[:, 1]
+        # Each cell once: its newest entry (highest index), and none under a robot (the robot covers it).
+        order = np.arange(len(flat))
+        newest = self._zbuffer
+        newest[flat] = -1
+        np.maximum.at(newest, flat, order)
+        newest[positions[robots, 0] * self.width + positions[robots, 1]] = -1
+        keep = np.flatnonzero(newest[flat] == order)
         if len(keep) == 0:
             return
-        age = k - steps[keep]  # 1 = newest
-        span = max(self.trail_length - 1, 1)
-        alpha = TRAIL_NEWEST - (TRAIL_NEWEST - TRAIL_OLDEST) * (age - 1) / span
-        alpha = alpha.astype(np.float32)[:, None, None, None]
-        colour = self.palette[who[keep]].astype(np.float32)[:, None, None, :]
-        rows, cols = self._blocks(cells[keep])
+        alpha = _fade(k - steps[keep], self.trail_length, TRAIL_CELL_NEWEST, TRAIL_CELL_OLDEST)[:, None]
+        colour = self.palette[who[keep]].astype(np.float32)
+        rows, cols = visited[keep, 0], visited[keep, 1]
+        under = cells[rows, cols].astype(np.float32)
+        cells[rows, cols] = (under + (colour - under) * alpha + 0.5).astype(np.uint8)
+
+    def _paint_trail_lines(self, pixels: np.ndarray, positions: np.ndarray, robots: np.ndarray,
+                           trail: np.ndarray) -> None:
+        """Large cells: one line segment per move, centre to centre, newer segments drawn on top.
+
+        Waits draw nothing, and jumps of more than one cell (not moves) are skipped. Where segments
+        overlap, the newest wins through a z-buffer (``np.maximum.at``), so the picture does not depend
+        on the order numpy happens to write repeated indices in.
+        """
+        path = trail[:, robots]
+        if len(path) == 0 or not np.array_equal(path[-1], positions[robots]):
+            path = np.concatenate([path, positions[robots][None]], axis=0)
+        if len(path) < 2 or len(robots) == 0:
+            return
+        start, end = path[:-1], path[1:]  # (S, M, 2), segment s ends at path row s + 1
+        step = np.abs(end - start).max(axis=2)
+        seg, who = np.nonzero(step == 1)
+        if len(seg) == 0:
+            return
+        cs = self.cell_size
+        centre = (cs - 1) / 2
+        a = (start[seg, who] * cs + centre).astype(np.float32)
+        b = (end[seg, who] * cs + centre).astype(np.float32)
+        points = np.rint(a[:, None, :] + self._line_t[None, :, None] * (b - a)[:, None, :]).astype(np.intp)
+        rows = points[:, :, 0, None, None] + self._brush[None, None, :, None]
+        cols = points[:, :, 1, None, None] + self._brush[None, None, None, :]
+        rows, cols = np.broadcast_arrays(rows, cols)
+        owner = np.broadcast_to(np.arange(len(seg))[:, None, None, None], rows.shape)
+        height, width, _ = pixels.shape
+        inside = (rows >= 0) & (rows < height) & (cols >= 0) & (cols < width)
+        rows, cols, owner = rows[inside], cols[inside], owner[inside]
+        # Priority: newer segment first, then lower robot index; unique per segment.
+        priority = seg.astype(np.int64) * self.n_robots + (self.n_robots - 1 - robots[who])
+        flat = rows * width + cols
+        zbuffer = self._zbuffer
+        zbuffer[flat] = -1
+        np.maximum.at(zbuffer, flat, priority[owner])
+        win = zbuffer[flat] == priority[owner]
+        rows, cols, owner = rows[win], cols[win], owner[win]
+        age = len(start) - seg  # 1 = the move into the current cell
+        alpha = _fade(age, self.trail_length, TRAIL_LINE_NEWEST, TRAIL_LINE_OLDEST)[owner, None]
+        colour = self.palette[robots[who]].astype(np.float32)[owner]
         under = pixels[rows, cols].astype(np.float32)
         pixels[rows, cols] = (under + (colour - under) * alpha + 0.5).astype(np.uint8)
 
     def _paint_small_robots(self, pixels: np.ndarray, positions: np.ndarray, robots: np.ndarray) -> None:
-        """Robots as pixel masks (cells under 8 px); on its own goal a robot sits in a green square."""
+        """Robots as pixel masks (cells under 8 px); on its own goal a robot sits in a green square.
+
+        Where a robot fills its cell, the cell picture already holds it (and the green square of a
+        robot on its goal); only the robot colour inside that square is left to paint.
+        """
         at_goal = np.all(positions[robots] == self.goals[robots], axis=1)
         on, off = robots[at_goal], robots[~at_goal]
-        rows, cols = self._blocks(positions[on])
-        pixels[rows, cols] = GOAL_RING
-        for group, mask in ((off, self._robot_mask), (on, self._robot_on_goal_mask)):
+        if self._robot_fills_cell:
+            groups = ((on, self._robot_on_goal_mask),)
+        else:
+            rows, cols = self._blocks(positions[on])
+            pixels[rows, cols] = GOAL_RING
+            groups = ((off, self._robot_mask), (on, self._robot_on_goal_mask))
+        for group, mask in groups:
             rows, cols = self._blocks(positions[group])
             colour = np.broadcast_to(self.palette[group][:, None, None, :], (len(group),) + mask.shape + (3,))
             pixels[rows[:, mask], cols[:, mask]] = colour[:, mask]
 
     def _draw_circle_robots(self, surface: pygame.Surface, positions: np.ndarray, robots: np.ndarray) -> None:
-        """Robots as anti-aliased circles with a darker rim; on its own goal, a green ring around."""
+        """Robots as anti-aliased circles with a darker rim; on its own goal a smaller disc in a green ring.
+
+        A per-robot loop, but each robot is two or three C calls: about 4 ms for 1024 robots, and cells
+        of 8 px and more only occur on grids up to 128 cells a side at the automatic cell size.
+        """
         cs = self.cell_size
         radius = max(int(round(ROBOT_RADIUS * cs)), 1)
-        ring_radius = int(round(RING_OUTER * cs))
-        ring_width = max(cs // 10, 1)
+        docked = max(int(round(ROBOT_ON_GOAL_RADIUS * cs)), 1)
+        ring_radius = max(cs // 2 - 1, 1)  # inside the grid lines
+        ring_width = max(cs // 8, 1)
         half = cs // 2
+        at_goal = np.all(positions == self.goals, axis=1)
         for i in robots:
             row, col = positions[i]
             x, y = int(col) * cs + half, int(row) * cs + half
             colour = tuple(int(v) for v in self.palette[i])
             rim = tuple(int(v * 0.55) for v in colour)
-            if row == self.goals[i, 0] and col == self.goals[i, 1]:
+            r = radius
+            if at_goal[i]:
                 pygame.draw.circle(surface, GOAL_RING, (x, y), ring_radius, ring_width)
-            pygame.gfxdraw.filled_circle(surface, x, y, radius, colour)
-            pygame.gfxdraw.aacircle(surface, x, y, radius, rim)
+                r = docked
+            pygame.gfxdraw.filled_circle(surface, x, y, r, colour)
+            pygame.gfxdraw.aacircle(surface, x, y, r, rim)

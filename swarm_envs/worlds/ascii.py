@@ -131,7 +131,7 @@ def parse_ascii(
         return World(obstacles, np.array(start_cells, dtype=np.int64).reshape(-1, 2),
                      np.array(goal_cells, dtype=np.int64).reshape(-1, 2), name=name)
     except WorldError as exc:
-        raise WorldError(f"{prefix}{exc}") from None
+        raise WorldError(f"{prefix}{exc}", robot=exc.robot, kind=exc.kind) from None
 
 
 def _robot_pairs(robots, prefix: str) -> tuple[list, list]:
@@ -158,15 +158,16 @@ def to_ascii(world: World) -> str:
     ``from_ascii(to_ascii(w)) == w``. WorldError for more than 26 robots, or when one cell
     holds two letters (a robot starting on its own or another robot's goal).
     """
+    label = f"world {world.name!r}" if world.name else "world"
     if world.n_robots > MAX_LETTER_ROBOTS:
-        raise WorldError(f"world {world.name!r}: {world.n_robots} robots do not fit the letters A-Z; "
+        raise WorldError(f"{label}: {world.n_robots} robots do not fit the letters A-Z; "
                          f"use a robots list instead")
     chars = np.where(world.obstacles, BLOCKED[0], FREE).astype("<U1")
     for i in range(world.n_robots):
         for cells, base in ((world.starts, "A"), (world.goals, "a")):
             r, c = (int(v) for v in cells[i])
             if chars[r, c] != FREE:
-                raise WorldError(f"world {world.name!r}: cell ({r}, {c}) holds both {chars[r, c]!r} and "
-                                 f"{chr(ord(base) + i)!r}; it has no ASCII form")
+                raise WorldError(f"{label}: cell ({r}, {c}) holds both {str(chars[r, c])!r} and "
+                                 f"{chr(ord(base) + i)!r}; it has no ASCII form", robot=i)
             chars[r, c] = chr(ord(base) + i)
     return "".join("".join(row) + "\n" for row in chars)

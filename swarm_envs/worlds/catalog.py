@@ -76,11 +76,14 @@ def resolve(value, seed: int | None = None) -> World | WorldSpec:
                          f"a WorldSpec, a world file path, a catalog name or a spec string")
     text = os.fspath(value)
     path = Path(text)
+    entries = _entries()
+    if path.suffix in (".yaml", ".yml") and not path.is_file() and path.name == text \
+            and path.stem in entries:
+        path = entries[path.stem]  # "corridor-head-on.yaml": the catalog file, wherever we run from
     if path.suffix in (".yaml", ".yml") or path.is_file():
         if not path.is_file():
             raise WorldError(f"world file {text!r} does not exist")
         return load_source(path) if seed is None else load(path, seed)
-    entries = _entries()
     if text in entries:
         return named(text) if seed is None else load(entries[text], seed)
     spec_error = None

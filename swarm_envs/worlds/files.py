@@ -156,12 +156,31 @@ class _Parser:
                 indent = len(text) - len(text.lstrip(" "))
                 return f"line {file_line + 1}, column {indent + col + 1} (map row {line + 1})"
         else:
+            # a quoted or plain scalar: its rows are not file lines, so name the key's line
+            prefix = f"{self.source}: field 'map'{self.marks.at('map')}: "
+
             def locate(line: int, col: int) -> str:
                 return f"map row {line + 1}, column {col + 1}"
-        world = parse_ascii(data["map"], name=name, robots=robots, locate=locate, prefix=prefix)
+        world = parse_ascii(data["map"], name=name, locate=locate, prefix=prefix)
+        if robots is not None:
+            if world.n_robots:
+                raise self.error(("robots",), "robots given twice: as letters in the map and as a "
+                                 "'robots' list; use one or the other")
+            try:
+                world = World(world.obstacles, [p[0] for p in robots], [p[1] for p in robots], name=name)
+            except WorldError as exc:
+                if exc.robot is None:
+                    raise self.error(("robots",), str(exc)) from None
+                field = ("robots", exc.robot) + ((exc.kind,) if exc.kind else ())
+                raise self.error(field, str(exc)) from None
         if world.n_robots == 0:
             raise self.error(("map",), "the map has no robots: mark starts 'A'.. and goals 'a'.. or "
                              "add a 'robots' list")
+        try:
+            world.check_reachable()
+        except WorldError as exc:
+            path = ("robots", exc.robot) if robots is not None else ("map",)
+            raise self.error(path, str(exc)) from None
         return world
 
     def parse_robots(self, robots: Any) -> list:

@@ -24,9 +24,9 @@ worlds it shows are solvable ones). That is what ``thesis_world`` does, with two
 choices:
 
 * A draw of zero obstacles (``|a - b| = 0`` or ``floor(d / N) = 0``) is redrawn as well: the
-  text places obstacles between the points, and without this 11 % (N=4) to 30 % (N=7) of all
-  worlds would be empty. (If ``N > C - 3`` the formula can only give zero; then the empty
-  world is returned.)
+  text places obstacles between the points, and without this 5 % (N=4: ``a = b``, 1 in 19),
+  12 % (N=5) and 26 % (N=7: also ``d < N``) of all 10 x 20 worlds would be empty. (If
+  ``N > C - 3`` the formula can only give zero; then the empty world is returned.)
 * Reachability is checked 4-connected by default (solvable in every environment setting).
   The thesis' planners move 8-connected *with* corner cutting (its ``get_neighbors`` only
   checks the grid bounds), which accepts denser worlds; ``connectivity=8,

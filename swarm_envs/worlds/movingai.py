@@ -114,7 +114,8 @@ def load_movingai(map_path: str | os.PathLike, scen_path: str | os.PathLike, n_r
     height, width = obstacles.shape
     rows = read_scenario(scen_path)
     if len(rows) < n_robots:
-        raise WorldError(f"{scen_path}: has {len(rows)} scenario rows, {n_robots} robots need {n_robots}")
+        raise WorldError(f"{scen_path}: has {len(rows)} scenario row{'s' if len(rows) != 1 else ''}, "
+                         f"{n_robots} robots need {n_robots}")
     starts, goals = [], []
     seen: dict[str, dict[tuple[int, int], tuple[int, int]]] = {"start": {}, "goal": {}}
     for robot, (line, (w, h, sx, sy, gx, gy), _) in enumerate(rows[:n_robots]):
@@ -136,4 +137,12 @@ def load_movingai(map_path: str | os.PathLike, scen_path: str | os.PathLike, n_r
             seen[kind][cell] = (robot, line)
             cells.append(cell)
     name = f"{Path(scen_path).stem}-n{n_robots}"
-    return World(obstacles, np.array(starts, dtype=np.int64), np.array(goals, dtype=np.int64), name=name)
+    world = World(obstacles, np.array(starts, dtype=np.int64), np.array(goals, dtype=np.int64), name=name)
+    # MovingAI instances are octile without corner cutting, whose components are the
+    # 4-connected ones; a row with a finite optimal length must be reachable.
+    bad = world.unreachable_robots()
+    if bad:
+        line = rows[bad[0]][0]
+        raise WorldError(f"{scen_path}: line {line}: robot {bad[0]} cannot reach its goal from its start "
+                         f"on {map_path} (octile, no corner cutting)", robot=bad[0], kind="goal")
+    return world

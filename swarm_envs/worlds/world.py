@@ -15,7 +15,20 @@ import numpy as np
 
 
 class WorldError(ValueError):
-    """A world (or a world file) that cannot be used; the message names the problem."""
+    """A world (or a world file) that cannot be used; the message names the problem.
+
+    ``robot`` and ``kind`` ("start" / "goal") name the offending robot when there is one, so
+    a loader can point at the line that defined it instead of re-parsing the message.
+    """
+
+    def __init__(self, message: str, *, robot: int | None = None, kind: str | None = None) -> None:
+        super().__init__(message)
+        self.robot = robot
+        self.kind = kind
+
+
+def _label(name: str) -> str:
+    return f"world {name!r}" if name else "world"
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -35,15 +48,13 @@ class World:
     _digest: bytes = field(default=b"", init=False, repr=False)
 
     def __post_init__(self) -> None:
-        obstacles = np.asarray(self.obstacles)
-        if obstacles.ndim != 2 or obstacles.shape[0] < 1 or obstacles.shape[1] < 1:
-            raise WorldError(f"world {self.name!r}: obstacles must be a non-empty 2-D grid, got shape "
-                             f"{obstacles.shape}")
-        obstacles = obstacles.astype(bool)
+        if not isinstance(self.name, str):
+            raise WorldError(f"world name must be a string, got {self.name!r}")
+        obstacles = _as_grid(self.obstacles, self.name)
         starts = _as_cells(self.starts, "starts", self.name)
         goals = _as_cells(self.goals, "goals", self.name)
         if len(starts) != len(goals):
-            raise WorldError(f"world {self.name!r}: {len(starts)} starts but {len(goals)} goals")
+            raise WorldError(f"{_label(self.name)}: {len(starts)} starts but {len(goals)} goals")
         object.__setattr__(self, "obstacles", _frozen(obstacles))
         object.__setattr__(self, "starts", _frozen(starts))
         object.__setattr__(self, "goals", _frozen(goals))
@@ -69,6 +80,11 @@ class World:
 
     def __hash__(self) -> int:
         return hash(self._digest)
+
+    def __reduce__(self):
+        # Rebuild through __init__ so a pickled copy (subprocess vector envs) is validated
+        # and read-only again; the default dataclass pickling would restore writable arrays.
+        return (World, (np.array(self.obstacles), np.array(self.starts), np.array(self.goals), self.name))
 
     @property
     def digest(self) -> str:
@@ -102,24 +118,27 @@ class World:
     # -- checks ----------------------------------------------------------------------------
     def _validate(self) -> None:
         h, w = self.obstacles.shape
-        label = f"world {self.name!r}" if self.name else "world"
+        label = _label(self.name)
+        # Capacity first: with more robots than free cells some start is shared or blocked,
+        # and "too many robots" is the message that says what to change.
+        free = h * w - int(self.obstacles.sum())
+        if self.n_robots > free:
+            raise WorldError(f"{label}: {self.n_robots} robots but only {free} free cells")
         for kind, cells in (("start", self.starts), ("goal", self.goals)):
             for i, (r, c) in enumerate(cells):
                 if not (0 <= r < h and 0 <= c < w):
-                    raise WorldError(f"{label}: robot {i} {kind} ({r}, {c}) is outside the {h} x {w} grid")
+                    raise WorldError(f"{label}: robot {i} {kind} ({r}, {c}) is outside the {h} x {w} grid",
+                                     robot=i, kind=kind)
                 if self.obstacles[r, c]:
-                    raise WorldError(f"{label}: robot {i} {kind} ({r}, {c}) is on an obstacle")
+                    raise WorldError(f"{label}: robot {i} {kind} ({r}, {c}) is on an obstacle",
+                                     robot=i, kind=kind)
             seen: dict[tuple[int, int], int] = {}
             for i, (r, c) in enumerate(cells):
                 key = (int(r), int(c))
                 if key in seen:
-                    raise WorldError(
-                        f"{label}: robots {seen[key]} and {i} share the {kind} cell {key}"
-                    )
+                    raise WorldError(f"{label}: robots {seen[key]} and {i} share the {kind} cell {key}",
+                                     robot=i, kind=kind)
                 seen[key] = i
-        free = h * w - int(self.obstacles.sum())
-        if self.n_robots > free:
-            raise WorldError(f"{label}: {self.n_robots} robots but only {free} free cells")
 
     def unreachable_robots(self, connectivity: int = 4, corner_cutting: bool = False) -> list[int]:
         """Robots whose goal lies in another connected component than their start.
@@ -140,12 +159,13 @@ class World:
         bad = self.unreachable_robots(connectivity, corner_cutting)
         if bad:
             i = bad[0]
-            label = f"world {self.name!r}" if self.name else "world"
+            more = len(bad) - 1
+            goal, start = (tuple(int(v) for v in cells[i]) for cells in (self.goals, self.starts))
             raise WorldError(
-                f"{label}: robot {i} cannot reach its goal {tuple(int(v) for v in self.goals[i])} "
-                f"from its start {tuple(int(v) for v in self.starts[i])} "
+                f"{_label(self.name)}: robot {i} cannot reach its goal {goal} from its start {start} "
                 f"({connectivity}-connected{', corner cutting' if corner_cutting else ''})"
-                + (f"; {len(bad) - 1} more robots are cut off too" if len(bad) > 1 else "")
+                + (f"; {more} more robot{'s are' if more > 1 else ' is'} cut off too" if more else ""),
+                robot=i, kind="goal",
             )
 
     def __repr__(self) -> str:
@@ -153,16 +173,30 @@ class World:
                 f"n_obstacles={self.n_obstacles})")
 
 
+def _as_grid(obstacles, name: str) -> np.ndarray:
+    """A bool grid from bools or 0/1 numbers; anything else is more likely a mistake than a map."""
+    array = np.asarray(obstacles)
+    if array.ndim != 2 or array.shape[0] < 1 or array.shape[1] < 1:
+        raise WorldError(f"{_label(name)}: obstacles must be a non-empty 2-D grid, got shape {array.shape}")
+    if array.dtype == bool:
+        return array
+    if array.dtype.kind not in "iuf" or not np.all((array == 0) | (array == 1)):
+        raise WorldError(f"{_label(name)}: obstacles must hold booleans or 0/1, got dtype {array.dtype}"
+                         + (" with other values" if array.dtype.kind in "iuf" else ""))
+    return array.astype(bool)
+
+
 def _as_cells(cells, kind: str, name: str) -> np.ndarray:
     array = np.asarray(cells)
     if array.size == 0:
         return np.zeros((0, 2), dtype=np.int64)
     if array.ndim != 2 or array.shape[1] != 2:
-        raise WorldError(f"world {name!r}: {kind} must be an (N, 2) array of (row, col), got shape "
+        raise WorldError(f"{_label(name)}: {kind} must be an (N, 2) array of (row, col), got shape "
                          f"{array.shape}")
-    if not np.issubdtype(array.dtype, np.integer):
-        as_int = array.astype(np.int64)
-        if not np.array_equal(as_int, array):
-            raise WorldError(f"world {name!r}: {kind} must hold integer cells")
-        array = as_int
-    return array.astype(np.int64)
+    if array.dtype.kind in "iu":
+        return array.astype(np.int64)
+    if array.dtype.kind == "f" and np.all(np.isfinite(array)) and np.all(array == np.round(array)) \
+            and np.all(np.abs(array) < 2**62):
+        return array.astype(np.int64)
+    raise WorldError(f"{_label(name)}: {kind} must hold integer cells, got {array.dtype} values "
+                     f"{array.tolist()[:3]}{' ...' if len(array) > 3 else ''}")

@@ -1,0 +1,496 @@
+"""The ``swarm-envs`` command line: demo, run, bench, sweep, worlds, train.
+
+Exit codes: 0 done; 2 bad input (unknown policy or world, a bad field in a YAML file, a
+missing file -- the message names file and field); 1 internal error (a short message; rerun
+with ``--debug`` for the traceback); 130 interrupted. Every output file is written under a
+temporary name and renamed into place, so a failed command leaves no half-written output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+PROG = "swarm-envs"
+
+
+class UsageError(ValueError):
+    """A command-line value that cannot be used (exit code 2)."""
+
+
+def _bad_input_types() -> tuple[type[BaseException], ...]:
+    import yaml
+
+    from baselines.experiment import ExperimentError
+    from baselines.registry import PolicyError
+    from swarm_envs.config import ConfigError
+    from swarm_envs.worlds import WorldError
+
+    return (UsageError, ExperimentError, PolicyError, WorldError, ConfigError, FileNotFoundError,
+            yaml.YAMLError)
+
+
+# -- helpers ----------------------------------------------------------------------------------
+
+def _workers(value: str) -> int:
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value!r}")
+    return n
+
+
+def _positive_int(value: str) -> int:
+    return _workers(value)
+
+
+def _seed(value: str) -> int:
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value!r}")
+    return n
+
+
+def _existing_file(path: str, what: str) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        problem = "does not exist" if not p.exists() else "is not a file"
+        raise UsageError(f"{what} {path!r} {problem}")
+    return p
+
+
+def text_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """A markdown table with padded columns: readable in a terminal, pasteable into a README."""
+    from baselines.summary import fmt
+
+    cells = [[c if isinstance(c, str) else fmt(c) for c in row] for row in rows]
+    widths = [max(len(str(h)), *(len(r[i]) for r in cells)) if cells else len(str(h))
+              for i, h in enumerate(header)]
+
+    def line(values: Sequence[Any]) -> str:
+        return "| " + " | ".join(str(v).ljust(w) for v, w in zip(values, widths, strict=True)) + " |"
+
+    rule = "|" + "|".join("-" * (w + 2) for w in widths) + "|"
+    return "\n".join([line(header), rule] + [line(r) for r in cells])
+
+
+def _resolve_world(text: str, seed: int, scen: str | None, n_robots: int | None):
+    from swarm_envs.worlds import load_movingai, resolve
+
+    if text.endswith(".map") or scen is not None:
+        if scen is None or n_robots is None:
+            raise UsageError(f"a MovingAI map needs --scen SCEN and --n-robots N (world {text!r})")
+        _existing_file(text, "MovingAI map")
+        _existing_file(scen, "MovingAI scenario")
+        return load_movingai(text, scen, n_robots)
+    return resolve(text, seed=seed)
+
+
+def _env_fields(args) -> dict[str, Any]:
+    fields: dict[str, Any] = {"max_steps": args.max_steps}
+    if args.connectivity is not None:
+        fields["connectivity"] = args.connectivity
+    if args.on_goal is not None:
+        fields["on_goal"] = args.on_goal
+    return fields
+
+
+def _print(text: str = "") -> None:
+    print(text, flush=True)
+
+
+# -- commands ---------------------------------------------------------------------------------
+
+def cmd_run(args) -> int:
+    from baselines.bench import episode_record, make_env
+    from baselines.policy import run_episode
+    from baselines.registry import parse_spec
+
+    world = _resolve_world(args.world, args.seed, args.scen, args.n_robots)
+    spec = parse_spec(args.policy)
+    policy = spec.build()
+    if args.video is not None:
+        video = Path(args.video)
+        if video.suffix.lower() not in (".mp4", ".gif"):
+            raise UsageError(f"--video {args.video!r}: use a .mp4 or .gif file name")
+        video.parent.mkdir(parents=True, exist_ok=True)
+    if args.frames_every < 1:
+        raise UsageError(f"--frames-every must be >= 1, got {args.frames_every}")
+    fields = _env_fields(args)
+    env = make_env(world, fields, render=args.video is not None)
+    result = run_episode(env, policy, seed=args.seed, frames=args.video is not None,
+                         frames_every=args.frames_every)
+    record = episode_record("run", 0, args.world, spec.label, spec.default_label(), args.seed, world,
+                            {**fields, "connectivity": env.unwrapped.config.connectivity}, result)
+    if args.video is not None:
+        from swarm_envs.video import save
+
+        fps = args.fps / args.frames_every if args.fps_real_time else args.fps
+        save(result.frames, args.video, fps=fps)
+    if args.figure is not None:
+        from baselines import figures
+
+        figures.paths_figure(args.figure, [{
+            "obstacles": world.obstacles, "starts": world.starts, "goals": world.goals,
+            "trajectory": result.trajectory, "present": result.present, "policy": spec.label,
+            "success": bool(result.metrics["success"]), "seed": args.seed, "world": world.name}])
+    if args.json:
+        _print(json.dumps(record))
+        return 0
+    _print(f"world {world.name}: {world.shape[0]} x {world.shape[1]}, {world.n_robots} robots; "
+           f"policy {spec.label}; seed {args.seed}")
+    keys = [k for k in ("success", "isr", "makespan", "sum_of_costs", "path_length", "lower_bound", "waits",
+                        "refusals", "moves", "steps", "seconds", "policy_seconds") if k in record]
+    _print(text_table(["metric", "value"], [[k, record[k]] for k in keys]))
+    stats = {k: v for k, v in record["stats"].items() if not isinstance(v, (dict, list))}
+    if stats:
+        _print()
+        _print(text_table(["policy statistic", "value"], [[k, v] for k, v in stats.items()]))
+    for path in (args.video, args.figure):
+        if path is not None:
+            _print(f"wrote {path}")
+    return 0
+
+
+def _check_backend(args) -> None:
+    import importlib.util
+
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise UsageError("--backend ray needs Ray, which is not installed: pip install -e '.[ray]'")
+    if args.address is not None and args.backend != "ray":
+        raise UsageError("--address is for --backend ray")
+
+
+def _out_dir(args, name: str) -> Path:
+    return Path(args.out) if args.out is not None else Path("runs") / name
+
+
+def cmd_bench(args) -> int:
+    from baselines.bench import run_experiment, write_bench_outputs
+    from baselines.experiment import load_experiment
+    from baselines.summary import markdown, summarize
+
+    _check_backend(args)
+    experiment = load_experiment(_existing_file(args.experiment, "experiment file"))
+    out = _out_dir(args, experiment.name)
+    _print(f"{experiment.name}: {len(experiment.worlds)} worlds x {len(experiment.policies)} policies x "
+           f"{len(experiment.seeds)} seeds = {experiment.n_episodes} episodes")
+    records, paths = run_experiment(experiment, workers=args.workers, backend=args.backend,
+                                    address=args.address, progress=not args.no_progress)
+    written = write_bench_outputs(out, experiment, records, paths, figures=not args.no_figures)
+    _print(markdown(summarize(records), title=experiment.name).split("\n\n", 2)[-1].rstrip())
+    _print(f"wrote {len(written)} files to {out}/ (records.jsonl, summary.md, summary.csv"
+           + (", figures/" if not args.no_figures else "") + ")")
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    from baselines import sweep as sweep_mod
+    from baselines.bench import run_experiment
+    from baselines.experiment import load_sweep
+
+    _check_backend(args)
+    sweep = load_sweep(_existing_file(args.sweep, "sweep file"))
+    experiment = sweep.experiment()
+    out = _out_dir(args, sweep.name)
+    _print(f"{sweep.name}: {len(sweep.worlds)} worlds x {len(experiment.policies)} grid points x "
+           f"{len(sweep.seeds)} seeds = {experiment.n_episodes} episodes ({sweep.policy})")
+    records, _ = run_experiment(experiment, workers=args.workers, backend=args.backend,
+                                address=args.address, progress=not args.no_progress)
+    rows = sweep_mod.kpi_rows(sweep, records)
+    written = sweep_mod.write_outputs(out, sweep, experiment, records, rows, figures=not args.no_figures)
+    _print(sweep_mod.markdown(sweep, rows).split("\n\n", 2)[-1].rstrip())
+    _print(f"wrote {len(written)} files to {out}/")
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from baselines import demo
+
+    return demo.main(out=Path(args.out), workers=args.workers, video=not args.no_video,
+                     progress=not args.no_progress)
+
+
+def _world_info(name: str):
+    from swarm_envs.worlds import WorldSpec, resolve
+
+    source = resolve(name)
+    return source, isinstance(source, WorldSpec)
+
+
+def cmd_worlds(args) -> int:
+    from swarm_envs.worlds import list_named, resolve, to_ascii
+    from swarm_envs.worlds.catalog import named_path
+
+    if args.worlds_command == "list":
+        import yaml
+
+        rows = []
+        for name in list_named():
+            source, is_spec = _world_info(name)
+            try:
+                meta = yaml.safe_load(named_path(name).read_text(encoding="utf-8")) or {}
+            except (OSError, yaml.YAMLError):
+                meta = {}
+            h, w = source.shape
+            rows.append([name, "generator" if is_spec else "fixed", f"{h} x {w}", source.n_robots,
+                         str(meta.get("description", "")).strip().split("\n")[0][:70]])
+        if not rows:
+            _print("no worlds in the catalog")
+            return 0
+        _print(text_table(["name", "kind", "size", "robots", "description"], rows))
+        _print("\nAlso: any world YAML path, or a generator spec such as "
+               "'random:rows=16,cols=16,n_robots=8,density=0.2'.")
+        return 0
+    source, is_spec = _world_info(args.name)
+    world = resolve(args.name, seed=args.seed)
+    if args.worlds_command == "show":
+        h, w = world.shape
+        _print(f"{world.name}: {h} x {w}, {world.n_robots} robots, {int(world.obstacles.sum())} obstacles "
+               f"({world.obstacles.mean():.0%} of cells)")
+        if is_spec:
+            _print(f"generator spec {source.to_string()!r}, shown for seed {args.seed} "
+                   f"(--seed S for another)")
+        _print(to_ascii(world))
+        return 0
+    from baselines import figures
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".png":
+        raise UsageError(f"--out {args.out!r}: the figure is a PNG, use a .png file name")
+    figures.world_figure(out, world)
+    _print(f"wrote {out}")
+    return 0
+
+
+def cmd_train(args) -> int:
+    config = _existing_file(args.config, "training config")
+    try:
+        from baselines.rl.train import main as train_main
+    except ImportError as exc:
+        print(f"{PROG}: error: training is not available: {exc}. It needs the RL extra "
+              f"(pip install -e '.[rl]') and baselines.rl.train.", file=sys.stderr)
+        return 2
+    run_dir = train_main(str(config), args.out, progress=not args.no_progress)
+    _print(f"wrote {run_dir}")
+    return 0
+
+
+# -- parser -----------------------------------------------------------------------------------
+
+EPILOG_MAIN = """examples:
+  swarm-envs demo
+  swarm-envs run --world thesis:rows=10,cols=20,n_robots=4 --policy planner:strategy=replan --video run.mp4
+  swarm-envs bench configs/experiments/ch4_controllers.yaml --workers 2
+  swarm-envs sweep configs/experiments/ch6_sweep.yaml --out runs/ch6
+  swarm-envs worlds list
+  swarm-envs train configs/train/ppo_default.yaml
+
+exit codes: 0 done, 2 bad input (the message names file and field), 1 internal error
+(rerun with --debug for the traceback)."""
+
+EPILOG_RUN = """world (--world): a world YAML file, a catalog name (swarm-envs worlds list), a generator spec
+such as 'random:rows=16,cols=16,n_robots=8,density=0.2' or 'thesis:rows=10,cols=20,n_robots=4'
+(sampled with --seed), or a MovingAI .map with --scen and --n-robots.
+policy (--policy): random | planner | bioib | ppo:PATH, with options as 'kind:key=value,...',
+or a policy YAML file ({policy: KIND, options: {...}}, or a bare BIOiB parameter file).
+
+examples:
+  swarm-envs run --world thesis-10x20-n4 --policy planner --seed 3
+  swarm-envs run --world random:rows=16,cols=16,n_robots=8,density=0.2 --policy bioib:order=sorted
+  swarm-envs run --world corridor-head-on --policy planner:strategy=bypass,planner=dijkstra --video out.mp4
+  swarm-envs run --world maps/random-32-32-10.map --scen maps/random-32-32-10-random-1.scen --n-robots 8 \\
+      --policy planner --figure paths.png
+  swarm-envs run --world thesis --policy ppo:models/ppo_default.zip --json"""
+
+EPILOG_BENCH = """Runs every world x policy x seed of the experiment in --workers processes (default: the CPU
+count) and writes into --out (default runs/<name>/): records.jsonl (one JSON object per episode,
+schema in baselines/bench.py), summary.md and summary.csv (median and IQR over seeds, success
+rate with a Wilson 95% interval), experiment.json and figures/. Records do not depend on the
+number of workers or the backend; re-running gives identical records except timing fields.
+
+experiment YAML: name, description, seeds: {start, count}, max_steps, env: {EnvConfig fields},
+worlds: [{name, world}], policies: [{name, policy, options}].
+
+examples:
+  swarm-envs bench configs/experiments/ch4_controllers.yaml
+  swarm-envs bench tests/data/configs/tiny_bench.yaml --workers 2 --out /tmp/tiny
+  swarm-envs bench my.yaml --backend ray                 # a local Ray, or --address HOST:PORT"""
+
+EPILOG_SWEEP = """Runs the full grid of one policy's options (worlds x grid points x seeds) and reports, per
+world and grid point, the thesis KPIs of section 6.3.1 (time per iteration, penalty-factor
+effectiveness, solution optimality, time per target unit) next to success rate and median
+iterations with IQR; the best value of each KPI among grid points with successful runs is
+marked in bold (the thesis' green, section 6.3.2).
+
+sweep YAML: name, seeds, max_steps, env, worlds, policy, base: {options}, grid: {option: [values]}.
+
+examples:
+  swarm-envs sweep configs/experiments/ch6_sweep.yaml
+  swarm-envs sweep tests/data/configs/tiny_sweep.yaml --workers 2 --out /tmp/sweep"""
+
+EPILOG_DEMO = """Runs the planner + controller strategies (wait, replan, bypass with A*) and BIOiB on a thesis
+world and a random world, prints a comparison table and writes per policy a PNG figure of the
+paths and an MP4 video into runs/demo/.
+
+examples:
+  swarm-envs demo
+  swarm-envs demo --out /tmp/demo --no-video"""
+
+EPILOG_WORLDS = """examples:
+  swarm-envs worlds list
+  swarm-envs worlds show corridor-head-on
+  swarm-envs worlds show random:rows=8,cols=8,n_robots=3,density=0.2 --seed 4
+  swarm-envs worlds render group-6-1 --out world.png"""
+
+EPILOG_TRAIN = """Trains PPO with one network shared by all robots
+(needs the RL extra: pip install -e '.[rl]').
+
+examples:
+  swarm-envs train configs/train/ppo_default.yaml
+  swarm-envs train configs/train/ppo_default.yaml --out runs/ppo"""
+
+
+def _formatter(prog):
+    return argparse.RawDescriptionHelpFormatter(prog, max_help_position=32)
+
+
+def _add_env_options(p) -> None:
+    p.add_argument("--max-steps", type=_positive_int, default=256, help="episode length limit (default 256)")
+    p.add_argument("--connectivity", type=int, choices=(4, 8), default=None, help="4 or 8 (default 8)")
+    p.add_argument("--on-goal", choices=("stay", "finish"), default=None,
+                   help="robots on their goal stay (default) or leave the grid")
+
+
+def _add_run_options(p) -> None:
+    p.add_argument("--workers", type=_workers, default=None, help="worker processes (default: the CPU count)")
+    p.add_argument("--out", default=None, help="output directory (default runs/<name>)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local worker processes (default) or Ray")
+    p.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    debug = argparse.ArgumentParser(add_help=False)
+    debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show the full traceback of an internal error")
+    parser = argparse.ArgumentParser(
+        prog=PROG, formatter_class=_formatter, epilog=EPILOG_MAIN,
+        description="Swarm robot motion planning grid worlds: scripted planners, BIOiB and learned "
+                    "policies, benchmarks, sweeps, figures and videos.")
+    parser.add_argument("--debug", action="store_true", default=False,
+                        help="show the full traceback of an internal error")
+    from swarm_envs import __version__
+
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("demo", parents=[debug], formatter_class=_formatter, epilog=EPILOG_DEMO,
+                       help="planner strategies and BIOiB on two worlds: table, figures, videos",
+                       description="The README's demo: no arguments needed.")
+    p.add_argument("--out", default="runs/demo", help="output directory (default runs/demo)")
+    p.add_argument("--workers", type=_workers, default=None, help="worker processes (default: the CPU count)")
+    p.add_argument("--no-video", action="store_true", help="skip the MP4 videos")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("run", parents=[debug], formatter_class=_formatter, epilog=EPILOG_RUN,
+                       help="one episode: print its metrics, optionally a video and a figure",
+                       description="Run one episode of a policy on a world.")
+    p.add_argument("--world", required=True, help="world YAML, catalog name, generator spec or MovingAI .map")
+    p.add_argument("--scen", default=None, help="MovingAI .scen file (with a .map world)")
+    p.add_argument("--n-robots", type=_positive_int, default=None, help="robots from the MovingAI scenario")
+    p.add_argument("--policy", required=True, help="policy spec or policy YAML file (see below)")
+    p.add_argument("--seed", type=_seed, default=0, help="seed of world sampling and policy (default 0)")
+    _add_env_options(p)
+    p.add_argument("--video", default=None, help="write the episode as .mp4 (or .gif)")
+    p.add_argument("--frames-every", type=_positive_int, default=1, help="render every K-th step (default 1)")
+    p.add_argument("--fps", type=float, default=8.0, help="video frames per second (default 8)")
+    p.add_argument("--fps-real-time", action="store_true",
+                   help="divide --fps by --frames-every so the video keeps the step rate")
+    p.add_argument("--figure", default=None, help="write a PNG of the world and the robots' paths")
+    p.add_argument("--json", action="store_true", help="print the episode record as JSON")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("bench", parents=[debug], formatter_class=_formatter, epilog=EPILOG_BENCH,
+                       help="worlds x policies x seeds from an experiment YAML",
+                       description="Benchmark the policies of an experiment file.")
+    p.add_argument("experiment", help="experiment YAML file")
+    _add_run_options(p)
+    p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("sweep", parents=[debug], formatter_class=_formatter, epilog=EPILOG_SWEEP,
+                       help="a parameter grid of one policy with the thesis KPIs",
+                       description="Sweep a policy's options over a grid (thesis chapter 6).")
+    p.add_argument("sweep", help="sweep YAML file")
+    _add_run_options(p)
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("worlds", parents=[debug], formatter_class=_formatter, epilog=EPILOG_WORLDS,
+                       help="list, show or render worlds", description="The world catalog.")
+    wsub = p.add_subparsers(dest="worlds_command", metavar="ACTION")
+    wsub.required = True
+    wsub.add_parser("list", parents=[debug], help="catalog worlds with size and robot count",
+                    formatter_class=_formatter, epilog=EPILOG_WORLDS)
+    for action, text in (("show", "print a world as ASCII"), ("render", "draw a world into a PNG")):
+        q = wsub.add_parser(action, parents=[debug], help=text, formatter_class=_formatter,
+                            epilog=EPILOG_WORLDS)
+        q.add_argument("name", help="catalog name, world YAML path or generator spec")
+        q.add_argument("--seed", type=_seed, default=0, help="seed for generator worlds (default 0)")
+        if action == "render":
+            q.add_argument("--out", required=True, help="PNG file to write")
+    p.set_defaults(func=cmd_worlds)
+
+    p = sub.add_parser("train", parents=[debug], formatter_class=_formatter, epilog=EPILOG_TRAIN,
+                       help="train a PPO policy (RL extra)", description="Train a learned policy.")
+    p.add_argument("config", help="training YAML (e.g. configs/train/ppo_default.yaml)")
+    p.add_argument("--out", default=None, help="run directory (default runs/<name>)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_train)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    debug = bool(getattr(args, "debug", False))
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if isinstance(exc, _bad_input_types()):
+            if debug:
+                traceback.print_exc()
+            message = str(exc) if not isinstance(exc, FileNotFoundError) or not exc.filename else \
+                f"{exc.filename}: {exc.strerror or exc}"
+            print(f"{PROG}: error: {message}", file=sys.stderr)
+            return 2
+        if debug:
+            traceback.print_exc()
+            print(f"{PROG}: internal error: {exc}", file=sys.stderr)  # a worker's traceback is in the message
+        else:
+            first = str(exc).strip().split("\n")[0]
+            print(f"{PROG}: internal error: {type(exc).__name__}: {first}\n"
+                  f"(rerun with --debug for the traceback)", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    sys.exit(main())

@@ -1,0 +1,406 @@
+"""Experiment and sweep YAML files as typed, fully checked dataclasses.
+
+Everything is checked at load time -- fields, types, every world (resolved), every policy
+(built once) -- so that a typo fails in a second with ``file: field 'policies[1].options'
+(line 12): ...`` instead of after an hour of benchmarking. Files are read with
+``yaml.safe_load``; line numbers come from the composed YAML node tree.
+
+Experiment file::
+
+    name: ch4_controllers          # optional, default: the file's stem
+    description: "..."             # optional
+    seeds: {start: 0, count: 20}   # or an explicit list [0, 1, 5]
+    max_steps: 256                 # optional, default: EnvConfig's
+    env: {connectivity: 8}         # optional EnvConfig fields (not world, max_steps, render_mode)
+    worlds:                        # catalog name, YAML path (relative to this file) or generator spec
+      - {name: thesis, world: "thesis:rows=10,cols=20,n_robots=4"}
+    policies:                      # kind (random|planner|bioib|ppo) or spec string, and options
+      - {name: astar-wait, policy: planner, options: {planner: astar, strategy: wait}}
+
+Sweep file: the same ``name``, ``description``, ``seeds``, ``max_steps``, ``env`` and
+``worlds``, then ``policy`` (one kind), ``base`` (options shared by every point) and
+``grid`` (``{option: [values]}``; the sweep runs their full product).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from baselines.registry import KINDS, PolicyError, PolicySpec, parse_spec
+
+EXPERIMENT_FIELDS = ("name", "description", "seeds", "max_steps", "env", "worlds", "policies")
+SWEEP_FIELDS = ("name", "description", "seeds", "max_steps", "env", "worlds", "policy", "base", "grid")
+ENV_FORBIDDEN = ("world", "max_steps", "render_mode")
+
+
+class ExperimentError(ValueError):
+    """An experiment or sweep file that cannot be run; the message names file, field and line."""
+
+
+@dataclass(frozen=True)
+class WorldEntry:
+    """A named world source; ``world`` is what the worker resolves (absolute path for files)."""
+
+    name: str
+    world: str
+    n_robots: int = 0
+    shape: tuple[int, int] = (0, 0)
+
+
+@dataclass(frozen=True)
+class PolicyEntry:
+    name: str
+    spec: PolicySpec
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    seeds: tuple[int, ...]
+    worlds: tuple[WorldEntry, ...]
+    policies: tuple[PolicyEntry, ...]
+    max_steps: int = 256
+    env: Mapping[str, Any] = field(default_factory=dict)
+    description: str = ""
+    source: str = "<experiment>"
+
+    def env_fields(self) -> dict[str, Any]:
+        """EnvConfig fields shared by every episode (the world is added per episode)."""
+        return {**dict(self.env), "max_steps": self.max_steps}
+
+    @property
+    def n_episodes(self) -> int:
+        return len(self.worlds) * len(self.policies) * len(self.seeds)
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str
+    seeds: tuple[int, ...]
+    worlds: tuple[WorldEntry, ...]
+    policy: str
+    base: Mapping[str, Any]
+    grid: Mapping[str, tuple[Any, ...]]
+    max_steps: int = 256
+    env: Mapping[str, Any] = field(default_factory=dict)
+    description: str = ""
+    source: str = "<sweep>"
+
+    def points(self) -> list[dict[str, Any]]:
+        """Every grid point as {option: value}, in the order the grid lists them (last varies fastest)."""
+        keys = list(self.grid)
+        combos = itertools.product(*(self.grid[k] for k in keys))
+        return [dict(zip(keys, values, strict=True)) for values in combos]
+
+    @staticmethod
+    def point_label(point: Mapping[str, Any]) -> str:
+        return ",".join(f"{k}={_fmt(v)}" for k, v in point.items()) or "base"
+
+    def experiment(self) -> Experiment:
+        """The sweep as an experiment: one policy entry per grid point."""
+        policies = tuple(
+            PolicyEntry(self.point_label(p), PolicySpec(self.policy, {**dict(self.base), **p},
+                                                        label=self.point_label(p)))
+            for p in self.points()
+        )
+        return Experiment(name=self.name, seeds=self.seeds, worlds=self.worlds, policies=policies,
+                          max_steps=self.max_steps, env=self.env, description=self.description,
+                          source=self.source)
+
+
+def _fmt(value: Any) -> str:
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
+class _Doc:
+    """The parsed data plus 1-based line numbers of its fields, for messages."""
+
+    def __init__(self, source: str, text: str) -> None:
+        self.source = source
+        try:
+            self.node = yaml.compose(text, Loader=yaml.SafeLoader)
+            self.data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+            where = f" line {mark.line + 1}, column {mark.column + 1}:" if mark is not None else ""
+            problem = getattr(exc, "problem", None) or str(exc)
+            raise ExperimentError(f"{source}:{where} invalid YAML: {problem}") from None
+
+    def line(self, path: tuple) -> int | None:
+        node = self.node
+        line = None
+        for step in path:
+            if isinstance(node, yaml.MappingNode):
+                match = next(((k, v) for k, v in node.value if getattr(k, "value", None) == step), None)
+                if match is None:
+                    return line
+                line, node = match[0].start_mark.line + 1, match[1]
+            elif isinstance(node, yaml.SequenceNode) and isinstance(step, int) and step < len(node.value):
+                node = node.value[step]
+                line = node.start_mark.line + 1
+            else:
+                return line
+        return line
+
+    def error(self, path: tuple, message: str) -> ExperimentError:
+        if not path:
+            return ExperimentError(f"{self.source}: {message}")
+        name = ""
+        for step in path:
+            name += f"[{step}]" if isinstance(step, int) else (f".{step}" if name else str(step))
+        line = self.line(path)
+        where = f" (line {line})" if line else ""
+        return ExperimentError(f"{self.source}: field {name!r}{where}: {message}")
+
+
+def _read(path: str | os.PathLike) -> _Doc:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ExperimentError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ExperimentError(f"{path}: cannot read: {exc}") from None
+    doc = _Doc(str(path), text)
+    if not isinstance(doc.data, Mapping):
+        raise ExperimentError(f"{path}: expected a mapping of fields at the top level, got "
+                              f"{type(doc.data).__name__}")
+    return doc
+
+
+def _check_fields(doc: _Doc, mapping: Mapping, allowed: tuple, path: tuple = ()) -> None:
+    for key in mapping:
+        if key not in allowed:
+            raise doc.error(path + (key,), f"unknown field; expected one of {', '.join(allowed)}")
+
+
+def _int(doc: _Doc, value: Any, path: tuple, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise doc.error(path, f"must be an integer >= {minimum}, got {value!r}")
+    return value
+
+
+def _str(doc: _Doc, value: Any, path: tuple) -> str:
+    if not isinstance(value, str):
+        raise doc.error(path, f"must be a string, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _seeds(doc: _Doc, value: Any) -> tuple[int, ...]:
+    path = ("seeds",)
+    if value is None:
+        return (0,)
+    if isinstance(value, list):
+        if not value:
+            raise doc.error(path, "must list at least one seed")
+        seeds = tuple(_int(doc, s, path + (i,), 0) for i, s in enumerate(value))
+        if len(set(seeds)) != len(seeds):
+            raise doc.error(path, f"lists a seed twice: {list(seeds)}")
+        return seeds
+    if not isinstance(value, Mapping):
+        raise doc.error(path, f"must be {{start: S, count: K}} or a list of seeds, got {value!r}")
+    _check_fields(doc, value, ("start", "count"), path)
+    start = _int(doc, value.get("start", 0), path + ("start",), 0)
+    count = _int(doc, value.get("count", 1), path + ("count",), 1)
+    return tuple(range(start, start + count))
+
+
+def _env(doc: _Doc, value: Any, max_steps: int) -> dict[str, Any]:
+    from swarm_envs.config import ConfigError, EnvConfig
+
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise doc.error(("env",), f"must be a mapping of environment fields, got {type(value).__name__}")
+    for key in value:
+        if key in ENV_FORBIDDEN:
+            hint = {"world": "list worlds under 'worlds'", "max_steps": "use the top-level 'max_steps'",
+                    "render_mode": "the harness sets it"}[key]
+            raise doc.error(("env", key), f"not allowed here ({hint})")
+    try:
+        EnvConfig.from_dict({**dict(value), "max_steps": max_steps}, source="env")
+    except ConfigError as exc:
+        msg = str(exc).removeprefix("env: ")
+        bad = next((k for k in value if f"{k!r}" in msg or msg.startswith(k) or f".{k}" in msg), None)
+        raise doc.error(("env", bad) if bad else ("env",), msg) from None
+    return dict(value)
+
+
+def _worlds(doc: _Doc, value: Any) -> tuple[WorldEntry, ...]:
+    from swarm_envs.worlds import WorldError, resolve
+
+    path = ("worlds",)
+    if not isinstance(value, list) or not value:
+        raise doc.error(path, "must be a non-empty list of {name, world}")
+    base = Path(doc.source).resolve().parent
+    entries, names = [], set()
+    for i, item in enumerate(value):
+        where = path + (i,)
+        if isinstance(item, str):
+            item = {"world": item}
+        if not isinstance(item, Mapping):
+            raise doc.error(where, f"must be {{name: NAME, world: SOURCE}} or a world string, got {item!r}")
+        _check_fields(doc, item, ("name", "world"), where)
+        if "world" not in item:
+            raise doc.error(where, "missing field 'world' (a catalog name, a YAML path or a generator spec)")
+        text = _str(doc, item["world"], where + ("world",))
+        if text.endswith((".yaml", ".yml")) and not Path(text).is_absolute() and (base / text).is_file():
+            text = str(base / text)
+        try:
+            source = resolve(text)
+        except WorldError as exc:
+            raise doc.error(where + ("world",), str(exc)) from None
+        name = _str(doc, item.get("name", item["world"]), where + ("name",))
+        if name in names:
+            raise doc.error(where + ("name",), f"world name {name!r} is used twice")
+        names.add(name)
+        shape = source.shape
+        entries.append(WorldEntry(name=name, world=text, n_robots=int(source.n_robots),
+                                  shape=(int(shape[0]), int(shape[1]))))
+    return tuple(entries)
+
+
+def _options(doc: _Doc, value: Any, path: tuple) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise doc.error(path, f"must be a mapping of policy options, got {type(value).__name__}")
+    for key in value:
+        if not isinstance(key, str):
+            raise doc.error(path, f"option names must be strings, got {key!r}")
+    return dict(value)
+
+
+def _check_builds(doc: _Doc, spec: PolicySpec, path: tuple) -> None:
+    """Build the policy once so that bad options fail now, naming the entry."""
+    try:
+        spec.build()
+    except PolicyError as exc:
+        raise doc.error(path, str(exc)) from None
+
+
+def _policy_spec(doc: _Doc, kind: str, options: dict, path: tuple, label: str) -> PolicySpec:
+    base = Path(doc.source).resolve().parent
+    if kind in KINDS:
+        spec = PolicySpec(kind, options, label=label)
+    else:
+        try:
+            parsed = parse_spec(kind if not kind.endswith((".yaml", ".yml")) or Path(kind).is_absolute()
+                                else str(base / kind))
+        except PolicyError as exc:
+            raise doc.error(path + ("policy",), str(exc)) from None
+        spec = PolicySpec(parsed.kind, {**dict(parsed.options), **options}, label=label)
+    if spec.kind == "ppo" and isinstance(spec.options.get("path"), str):
+        model = Path(spec.options["path"])
+        if not model.is_absolute() and (base / model).exists():
+            spec = PolicySpec("ppo", {**dict(spec.options), "path": str(base / model)}, label=label)
+    return spec
+
+
+def _policies(doc: _Doc, value: Any) -> tuple[PolicyEntry, ...]:
+    path = ("policies",)
+    if not isinstance(value, list) or not value:
+        raise doc.error(path, "must be a non-empty list of {name, policy, options}")
+    entries, names = [], set()
+    for i, item in enumerate(value):
+        where = path + (i,)
+        if isinstance(item, str):
+            item = {"policy": item}
+        if not isinstance(item, Mapping):
+            raise doc.error(where, f"must be {{name, policy, options}} or a policy spec string, got {item!r}")
+        _check_fields(doc, item, ("name", "policy", "options"), where)
+        if "policy" not in item:
+            raise doc.error(where, f"missing field 'policy' (one of {', '.join(KINDS)}, or a spec string)")
+        kind = _str(doc, item["policy"], where + ("policy",))
+        options = _options(doc, item.get("options"), where + ("options",))
+        name = _str(doc, item.get("name", kind), where + ("name",))
+        if name in names:
+            raise doc.error(where + ("name",), f"policy name {name!r} is used twice")
+        names.add(name)
+        spec = _policy_spec(doc, kind, options, where, name)
+        _check_builds(doc, spec, where + ("options",) if options else where + ("policy",))
+        entries.append(PolicyEntry(name, spec))
+    return tuple(entries)
+
+
+def _common(doc: _Doc, data: Mapping, allowed: tuple) -> dict[str, Any]:
+    _check_fields(doc, data, allowed)
+    for key in ("worlds",):
+        if key not in data:
+            raise doc.error((), f"missing field {key!r}")
+    name = _str(doc, data.get("name", Path(doc.source).stem), ("name",))
+    description = _str(doc, data.get("description", ""), ("description",)) if data.get("description") else ""
+    from swarm_envs.config import EnvConfig
+
+    max_steps = EnvConfig.max_steps
+    if data.get("max_steps") is not None:
+        max_steps = _int(doc, data["max_steps"], ("max_steps",), 1)
+    return {
+        "name": name,
+        "description": description,
+        "seeds": _seeds(doc, data.get("seeds")),
+        "max_steps": max_steps,
+        "env": _env(doc, data.get("env"), max_steps),
+        "worlds": _worlds(doc, data["worlds"]),
+        "source": doc.source,
+    }
+
+
+def load_experiment(path: str | os.PathLike) -> Experiment:
+    """The experiment file at ``path``, checked; ExperimentError naming file, field and line."""
+    doc = _read(path)
+    data = doc.data
+    if "policy" in data or "grid" in data:
+        raise doc.error((), "this looks like a sweep file (it has 'policy'/'grid'); run it with "
+                        "'swarm-envs sweep'")
+    common = _common(doc, data, EXPERIMENT_FIELDS)
+    if "policies" not in data:
+        raise doc.error((), "missing field 'policies'")
+    return Experiment(policies=_policies(doc, data["policies"]), **common)
+
+
+def load_sweep(path: str | os.PathLike) -> Sweep:
+    """The sweep file at ``path``, checked (every grid point's policy is built once)."""
+    doc = _read(path)
+    data = doc.data
+    if "policies" in data:
+        raise doc.error(("policies",), "a sweep has one 'policy' and a 'grid'; for a list of policies "
+                        "run the file with 'swarm-envs bench'")
+    common = _common(doc, data, SWEEP_FIELDS)
+    if "policy" not in data:
+        raise doc.error((), f"missing field 'policy' (one of {', '.join(KINDS)})")
+    kind = _str(doc, data["policy"], ("policy",))
+    if kind not in KINDS:
+        raise doc.error(("policy",), f"unknown policy {kind!r}; known policies: {', '.join(KINDS)}")
+    base = _options(doc, data.get("base"), ("base",))
+    grid_value = data.get("grid")
+    if not isinstance(grid_value, Mapping) or not grid_value:
+        raise doc.error(("grid",), "must be a non-empty mapping {option: [values, ...]}")
+    grid: dict[str, tuple] = {}
+    for key, values in grid_value.items():
+        if not isinstance(key, str):
+            raise doc.error(("grid",), f"option names must be strings, got {key!r}")
+        if not isinstance(values, list) or not values:
+            raise doc.error(("grid", key), f"must be a non-empty list of values, got {values!r}")
+        if any(isinstance(v, (list, dict)) for v in values):
+            raise doc.error(("grid", key), f"values must be scalars, got {values!r}")
+        if len({repr(v) for v in values}) != len(values):
+            raise doc.error(("grid", key), f"lists a value twice: {values!r}")
+        grid[key] = tuple(values)
+    sweep = Sweep(policy=kind, base=base, grid=grid, **common)
+    for point in sweep.points():
+        spec = PolicySpec(kind, {**base, **point}, label=Sweep.point_label(point))
+        try:
+            spec.build()
+        except PolicyError as exc:
+            key = next((k for k in point if f"'{k}'" in str(exc) or k in str(exc)), None)
+            raise doc.error(("grid", key) if key else ("base",),
+                            f"grid point {Sweep.point_label(point)}: {exc}") from None
+    return sweep

@@ -1,0 +1,471 @@
+"""The thesis' first swarm controller (chapter 4): single-robot plans, then a central referee.
+
+Every robot plans its own shortest path with one of the chapter-3 searches, ignoring the
+others. The controller stacks the paths into one time-indexed matrix (``conflicts``), finds
+the conflicts the environment would refuse and resolves them with one of the thesis'
+strategies, in time order, the highest-priority conflict of a step first:
+
+* ``wait`` (4.1): the lower-priority robot of the conflict waits one step before it. Its
+  cells never change, only their timing; the thesis' Tables 4.1/4.2 show this.
+* ``replan`` (4.2): the lower-priority robot replans from the node before the collision
+  (its current cell) to its goal with the collision cell as an extra obstacle. Each robot
+  replans at most once; later conflicts fall back to waiting.
+* ``bypass`` (4.3): every moving robot of the conflict replans once the same way; then waiting.
+
+"The robot that yields" is the lower-priority robot among those that *move* in the
+conflicting step: a robot standing still (waiting, or resting on its goal) cannot get out
+of the way by waiting longer, so the mover yields even if it ranks higher. The collision
+cell a robot avoids is the cell it would have entered. A replan is not tried when that cell
+is the robot's own goal (it could never succeed and would only spend the robot's one replan).
+
+Resolving the earliest conflict first never changes the plan before it, so the thesis'
+"repeat until the plan is conflict-free" is a single sweep over time; each step is decided
+in rounds (detect the step's conflicts, resolve the top one, detect again), at most a few
+per robot. Waiting cannot resolve every conflict (the head-on corridor of world 2.5): the
+sweep detects such deadlocks with ``deadlock`` (wait-for graph, exact, bounded by the total
+path length), freezes the robots involved and lets the others finish; executing the plan
+the frozen robots wait and the episode ends by truncation. Priorities: ``"index"`` (robot 0
+first, the thesis' choice) or one weight per robot (larger first, ties by index).
+
+What ``reset`` reads from the (unwrapped, already reset) environment: ``env.world.goals``
+and ``env.world.name``, ``env.tables.grid`` (the grid graph with the episode's connectivity
+and corner rule), ``env.positions`` and ``env.present`` (start cells; in ``finish`` mode
+robots that start on their goal are already gone), ``env.config.on_goal`` and
+``env.config.connectivity``. ``act`` reads only ``infos[agent]["position"]`` and
+``["refused"]``: when the environment did not do what the plan says, the controller plans
+again from the true positions (``resyncs``) instead of drifting.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from baselines.scripted.conflicts import (
+    KINDS,
+    Conflict,
+    PlanStack,
+    find_conflicts,
+    stack_paths,
+    transition_conflicts,
+)
+from baselines.scripted.deadlock import cycles, permanently_blocked, wait_for_edges
+from swarm_envs import actions as action_table
+from swarm_envs.planning import HEURISTICS, PLANNERS, GridGraph, plan
+
+STRATEGIES = ("wait", "replan", "bypass")
+SEARCH_OPTIONS = {
+    "dijkstra": ("queue",),
+    "astar": ("queue", "heuristic", "a"),
+    "bidirectional": ("heuristic",),
+}
+QUEUES = ("heap", "array")
+
+
+@dataclass(frozen=True)
+class Event:
+    """One decision of the resolution: at step ``time`` (the row the robot would have entered)."""
+
+    time: int
+    action: str  # "wait", "replan", "replan-failed", "deadlock"
+    robot: int
+    other: int = -1
+    conflict: str = ""
+    cell: tuple[int, int] | None = None
+
+
+@dataclass(frozen=True)
+class Plans:
+    """The controller's plans of the current episode (or of the last resynchronization).
+
+    ``original``: each robot's own path, as planned; ``original_stack`` the same as a
+    time-indexed matrix; ``resolved``: the conflict-free matrix the controller executes
+    (waits and replans included, deadlocked robots frozen); ``events``: why it differs.
+    """
+
+    original: tuple[np.ndarray, ...]
+    original_stack: PlanStack
+    resolved: PlanStack
+    events: tuple[Event, ...]
+    conflicts: tuple[Conflict, ...]  # conflicts of the original plan
+
+    def path(self, robot: int, which: str = "resolved") -> np.ndarray:
+        """A robot's time-indexed cells up to its arrival (or its last row, if it never arrives)."""
+        stack = self.resolved if which == "resolved" else self.original_stack
+        end = min(int(stack.arrival[robot]), stack.horizon - 1)
+        return stack.positions[robot, : end + 1].copy()
+
+    def table(self, robots: Sequence[int] = (0, 1), which: str = "resolved", one_based: bool = True) -> str:
+        """The thesis' Table 4.1/4.2 layout as markdown: step, then x (row) and y (column) per robot."""
+        if which not in ("resolved", "original"):
+            raise ValueError(f"which must be 'resolved' or 'original', got {which!r}")
+        stack = self.resolved if which == "resolved" else self.original_stack
+        paths = [self.path(r, which) for r in robots]
+        steps = max(len(p) for p in paths)
+        off = 1 if one_based else 0
+        head = "| Step | " + " | ".join(f"Robot {r + off} x | Robot {r + off} y" for r in robots) + " |"
+        lines = [head, "|" + "---|" * (1 + 2 * len(robots))]
+        for t in range(steps):
+            cells = []
+            for r in robots:
+                p = stack.positions[r, min(t, stack.horizon - 1)]
+                cells += [str(int(p[0]) + off), str(int(p[1]) + off)]
+            lines.append(f"| {t + off} | " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+
+@dataclass
+class _Counters:
+    search_seconds: float = 0.0
+    expanded: int = 0
+    generated: int = 0
+    searches: int = 0
+    replans: int = 0
+    replan_failures: int = 0
+    waits_inserted: int = 0
+    conflicts_found: int = 0
+    conflicts_resolved: int = 0
+    extra: dict = field(default_factory=dict)
+
+
+class PlannerController:
+    """Planner + centralized controller (thesis ch. 4); see the module docstring.
+
+    ``PlannerController(planner="astar", strategy="wait", priority="index", a=0.5,
+    heuristic="octile")``; the search options are the chosen planner's (``queue``,
+    ``heuristic``, ``a`` for A*; ``queue`` for Dijkstra; ``heuristic`` for bidirectional).
+    """
+
+    def __init__(self, *, planner: str = "astar", strategy: str = "wait",
+                 priority: str | Sequence[float] = "index", **search_options: Any) -> None:
+        if planner not in PLANNERS:
+            raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
+        if strategy not in STRATEGIES:
+            raise ValueError(f"strategy must be one of {STRATEGIES}, got {strategy!r}")
+        self.planner = planner
+        self.strategy = strategy
+        self.search_options = _check_search_options(planner, search_options)
+        self._weights = _check_priority(priority)
+        self.priority = priority if isinstance(priority, str) else tuple(float(w) for w in priority)
+        self.name = f"planner-{planner}-{strategy}"
+        self._plans: Plans | None = None
+        self._counters = _Counters()
+        self._resyncs = 0
+        self._planning_seconds = 0.0
+        self._deadlocked: np.ndarray = np.zeros(0, dtype=bool)
+
+    # -- Policy protocol ------------------------------------------------------------------
+    def reset(self, env: Any, seed: int | None = None) -> None:
+        """Plan the episode of ``env`` (the seed is unused: the controller is deterministic)."""
+        raw = getattr(env, "unwrapped", env)
+        self._setup(raw.tables.grid, raw.world.goals, raw.config.on_goal, raw.config.connectivity,
+                    list(raw.possible_agents))
+        self._build(np.asarray(raw.positions, dtype=np.int64), np.asarray(raw.present, dtype=bool))
+
+    def resolve(self, paths: Sequence[np.ndarray], grid: GridGraph | np.ndarray,
+                on_goal: str = "stay", present: np.ndarray | None = None) -> Plans:
+        """Resolve given paths (goal = last cell) without planning them, e.g. the thesis' Table 4.1.
+
+        ``grid`` is the GridGraph (or obstacle array) replans search on. Statistics restart.
+        """
+        if not isinstance(grid, GridGraph):
+            grid = GridGraph(np.asarray(grid, dtype=bool))
+        paths = [np.asarray(p, dtype=np.int64).reshape(-1, 2) for p in paths]
+        for i, p in enumerate(paths):
+            if len(p) == 0:
+                raise ValueError(f"path of robot {i} is empty")
+            if len(p) > 1:
+                grid.path_cost(p)  # ValueError naming the bad step
+        goals = np.array([p[-1] for p in paths], dtype=np.int64)
+        self._setup(grid, goals, on_goal, grid.connectivity, [f"robot_{i}" for i in range(len(paths))])
+        starts = np.array([p[0] for p in paths], dtype=np.int64)
+        present = np.ones(len(paths), dtype=bool) if present is None else np.asarray(present, dtype=bool)
+        self._build(starts, present, given=paths)
+        return self.plans
+
+    def _setup(self, grid: GridGraph, goals, on_goal: str, connectivity: int, names: list[str]) -> None:
+        if on_goal not in ("stay", "finish"):
+            raise ValueError(f"on_goal must be 'stay' or 'finish', got {on_goal!r}")
+        self._grid = grid
+        self._goals = np.asarray(goals, dtype=np.int64)
+        self._on_goal = on_goal
+        self._lut = action_table.delta_to_action_lut(connectivity)
+        self._names = names
+        self._index = {a: i for i, a in enumerate(names)}
+        self._rank = _ranks(self._weights, len(self._goals))
+        self._counters = _Counters()
+        self._resyncs = 0
+        self._planning_seconds = 0.0
+        self._deadlock_cycles: list[list[int]] = []
+        self._deadlock_time = -1
+
+    def act(self, observations: dict[str, np.ndarray], infos: dict[str, dict]) -> dict[str, int]:
+        if self._plans is None:
+            raise RuntimeError("call reset(env) before act()")
+        stack = self._plans.resolved
+        t = self._t
+        row = stack.positions[:, min(t, stack.horizon - 1)]
+        diverged = False
+        for agent, info in infos.items():
+            i = self._index[agent]
+            p = info.get("position")
+            if info.get("refused", False) or (p is not None and (p[0] != row[i, 0] or p[1] != row[i, 1])):
+                diverged = True
+                break
+        if diverged:
+            self._resync(infos)
+            stack = self._plans.resolved
+            t = 0
+        nxt = stack.positions[:, min(t + 1, stack.horizon - 1)]
+        cur = stack.positions[:, min(t, stack.horizon - 1)]
+        out = {}
+        for agent in observations:
+            i = self._index[agent]
+            d = nxt[i] - cur[i]
+            out[agent] = int(self._lut[d[0] + 1, d[1] + 1])
+        self._t = t + 1
+        return out
+
+    def stats(self) -> dict[str, Any]:
+        c = self._counters
+        plans = self._plans
+        deadlocked = np.flatnonzero(self._deadlocked).tolist()
+        return {
+            "planning_seconds": self._planning_seconds,
+            "search_seconds": c.search_seconds,
+            "expanded": c.expanded,
+            "generated": c.generated,
+            "searches": c.searches,
+            "replans": c.replans,
+            "replan_failures": c.replan_failures,
+            "waits_inserted": c.waits_inserted,
+            "conflicts_found": c.conflicts_found,
+            "conflicts_resolved": c.conflicts_resolved,
+            "deadlock": bool(deadlocked),
+            "deadlock_robots": deadlocked,
+            "deadlock_cycles": [list(cyc) for cyc in self._deadlock_cycles],
+            "deadlock_step": self._deadlock_time,
+            "resyncs": self._resyncs,
+            "plan_makespan": plans.resolved.makespan if plans is not None else 0,
+            "original_makespan": plans.original_stack.makespan if plans is not None else 0,
+        }
+
+    @property
+    def plans(self) -> Plans:
+        if self._plans is None:
+            raise RuntimeError("no plans yet: call reset(env) first")
+        return self._plans
+
+    # -- planning -------------------------------------------------------------------------
+    def _search(self, grid: GridGraph, start, goal):
+        res = plan(grid, start, goal, self.planner, **self.search_options)
+        c = self._counters
+        c.search_seconds += res.seconds
+        c.expanded += res.expanded
+        c.generated += res.generated
+        c.searches += 1
+        return res
+
+    def _resync(self, infos: dict[str, dict]) -> None:
+        n = len(self._goals)
+        positions = self._plans.resolved.positions[:, min(self._t, self._plans.resolved.horizon - 1)].copy()
+        present = np.zeros(n, dtype=bool)
+        for agent, info in infos.items():
+            i = self._index[agent]
+            present[i] = True
+            positions[i] = info["position"]
+        self._resyncs += 1
+        self._build(positions, present)
+
+    def _build(self, starts: np.ndarray, present: np.ndarray, given: list[np.ndarray] | None = None) -> None:
+        t0 = time.perf_counter()
+        n = len(starts)
+        original = []
+        for i in range(n):
+            if given is not None:
+                original.append(given[i])
+                continue
+            if not present[i] or np.array_equal(starts[i], self._goals[i]):
+                original.append(starts[i][None].copy())
+                continue
+            res = self._search(self._grid, starts[i], self._goals[i])
+            if not res.found:
+                raise ValueError(f"robot {i} ({self._names[i]}) cannot reach its goal "
+                                 f"{tuple(map(int, self._goals[i]))} from {tuple(map(int, starts[i]))}")
+            original.append(res.path)
+        original_stack = stack_paths(original, self._on_goal, present_at_start=present)
+        conflicts = find_conflicts(original_stack)
+        self._counters.conflicts_found += len(conflicts)
+        resolved, events, deadlocked = self._resolve(original, starts, present)
+        leftover = find_conflicts(resolved)
+        if leftover:
+            raise RuntimeError(f"internal error: the resolved plan still has conflicts, first {leftover[0]}")
+        self._plans = Plans(tuple(original), original_stack, resolved, tuple(events), tuple(conflicts))
+        self._deadlocked = deadlocked
+        self._t = 0
+        self._planning_seconds += time.perf_counter() - t0
+
+    def _resolve(self, original: list[np.ndarray], starts: np.ndarray,
+                 on_grid: np.ndarray) -> tuple[PlanStack, list[Event], np.ndarray]:
+        """The time sweep of the module docstring; returns the resolved stack, events, deadlocked mask."""
+        n = len(original)
+        stay = self._on_goal == "stay"
+        rank = self._rank
+        c = self._counters
+        routes = [p.copy() for p in original]
+        k = np.zeros(n, dtype=np.int64)
+        pos = np.asarray(starts, dtype=np.int64).copy()
+        present = on_grid.copy()
+        ends = np.array([len(r) - 1 for r in routes], dtype=np.int64)
+        if not stay:
+            present &= ends > 0
+        replanned = np.zeros(n, dtype=bool)
+        deadlocked = np.zeros(n, dtype=bool)
+        arrival = np.where(ends == 0, 0, -1).astype(np.int64)
+        history_pos = [pos.copy()]
+        history_present = [present.copy()]
+        events: list[Event] = []
+        budget = int(sum(len(r) for r in routes)) + 4 * n + 4  # total advances + replan-only steps
+        t = 0
+        while True:
+            done = k == ends
+            want = present & ~done & ~deadlocked
+            if not want.any():
+                break
+            if t > budget:
+                raise RuntimeError(f"internal error: the resolution did not end in {budget} steps")
+            target = pos.copy()
+            for i in np.flatnonzero(want):
+                target[i] = routes[i][k[i] + 1]
+            moving = want.copy()
+            resting = (done & present) if stay else np.zeros(n, dtype=bool)
+            replanned_now = False
+            while True:
+                after = np.where(moving[:, None], target, pos)
+                found = transition_conflicts(pos, after, present, resting, np.array([t + 1]))
+                if not found:
+                    break
+                conf = min(found, key=lambda x: (min(rank[x.a], rank[x.b]), max(rank[x.a], rank[x.b]),
+                                                 KINDS.index(x.kind)))
+                c.conflicts_resolved += 1
+                movers = [r for r in (conf.a, conf.b) if moving[r]]
+                yielder = max(movers, key=lambda r: rank[r])
+                other = conf.b if yielder == conf.a else conf.a
+                if self.strategy == "wait":
+                    candidates = []
+                elif self.strategy == "replan":
+                    candidates = [yielder]
+                else:
+                    candidates = sorted(movers, key=lambda r: rank[r])
+                progressed = False
+                for r in candidates:
+                    cell = target[r].copy()
+                    if replanned[r] or np.array_equal(cell, self._goals[r]):
+                        continue
+                    replanned[r] = True
+                    res = self._search(self._grid.with_blocked([cell]), pos[r], self._goals[r])
+                    cell_t = (int(cell[0]), int(cell[1]))
+                    if res.found and len(res.path) > 1:
+                        routes[r] = res.path
+                        k[r] = 0
+                        ends[r] = len(res.path) - 1
+                        target[r] = res.path[1]
+                        c.replans += 1
+                        progressed = True
+                        replanned_now = True
+                        events.append(Event(t + 1, "replan", r, conf.b if r == conf.a else conf.a,
+                                            conf.kind, cell_t))
+                    else:
+                        c.replan_failures += 1
+                        events.append(Event(t + 1, "replan-failed", r, conf.b if r == conf.a else conf.a,
+                                            conf.kind, cell_t))
+                if not progressed:
+                    moving[yielder] = False
+                    events.append(Event(t + 1, "wait", yielder, other, conf.kind,
+                                        (int(target[yielder][0]), int(target[yielder][1]))))
+            waiting = want & ~moving
+            c.waits_inserted += int(waiting.sum())
+            new_pos = np.where(moving[:, None], target, pos)
+            k[moving] += 1
+            arrived = moving & (k == ends)
+            arrival[arrived] = t + 1
+            frozen = deadlocked | ((k == ends) & present if stay else np.zeros(n, dtype=bool))
+            holder = wait_for_edges(new_pos, target, waiting, present)
+            stuck = permanently_blocked(holder, waiting, frozen)
+            if not moving.any() and not replanned_now:
+                stuck = waiting.copy()  # nothing changed: this step would repeat forever
+            if stuck.any():
+                if self._deadlock_time < 0:
+                    self._deadlock_time = t + 1
+                self._deadlock_cycles = cycles(np.where(waiting | stuck, holder, -1))
+                for r in np.flatnonzero(stuck):
+                    events.append(Event(t + 1, "deadlock", int(r), int(holder[r])))
+                deadlocked |= stuck
+            pos = new_pos
+            if not stay:
+                present &= ~arrived
+            t += 1
+            history_pos.append(pos.copy())
+            history_present.append(present.copy())
+        positions = np.stack(history_pos, axis=1)
+        present_rows = np.stack(history_present, axis=1)
+        horizon = positions.shape[1]
+        arrival = np.where(arrival < 0, horizon - 1, arrival)
+        # A robot that is frozen stays on the grid after the plan's last row; the stack says so.
+        stack = PlanStack(positions, present_rows, arrival, self._on_goal)
+        return stack, events, deadlocked
+
+
+def _check_search_options(planner: str, options: dict) -> dict:
+    allowed = SEARCH_OPTIONS[planner]
+    out = {}
+    for key, value in options.items():
+        if key not in allowed:
+            raise ValueError(f"unknown option {key!r} for planner {planner!r}; "
+                             f"known: planner, strategy, priority, {', '.join(allowed)}")
+        if key == "queue" and value not in QUEUES:
+            raise ValueError(f"option 'queue' must be one of {QUEUES}, got {value!r}")
+        if key == "heuristic" and value not in HEURISTICS:
+            raise ValueError(f"option 'heuristic' must be one of {sorted(HEURISTICS)}, got {value!r}")
+        if key == "a":
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+                raise ValueError(f"option 'a' must be a number in [0, 1], got {value!r}")
+            value = float(value)
+        out[key] = value
+    return out
+
+
+def _check_priority(priority) -> np.ndarray | None:
+    if isinstance(priority, str):
+        if priority != "index":
+            raise ValueError(f"option 'priority' must be 'index' or a list of per-robot weights, "
+                             f"got {priority!r}")
+        return None
+    try:
+        weights = np.asarray(list(priority), dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"option 'priority' must be 'index' or a list of numbers, "
+                         f"got {priority!r}") from None
+    if weights.ndim != 1 or weights.size == 0 or not np.all(np.isfinite(weights)):
+        raise ValueError(f"option 'priority' weights must be a non-empty list of finite numbers, "
+                         f"got {priority!r}")
+    return weights
+
+
+def _ranks(weights: np.ndarray | None, n: int) -> np.ndarray:
+    """rank[i] = 0 for the most important robot; larger weight first, ties by index."""
+    if weights is None:
+        return np.arange(n)
+    if len(weights) != n:
+        raise ValueError(f"option 'priority' has {len(weights)} weights, the world has {n} robots")
+    order = sorted(range(n), key=lambda i: (-weights[i], i))
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n)
+    return rank
+
+
+__all__ = ["STRATEGIES", "Event", "PlannerController", "Plans"]

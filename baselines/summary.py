@@ -1,0 +1,158 @@
+"""Statistics over seeds: median and interquartile range per metric, success rate with a Wilson interval.
+
+Why these: episode metrics of stochastic policies (BIOiB, random) are skewed and have
+outliers (a stuck swarm runs to ``max_steps``), so the median and the IQR describe them
+better than mean and standard deviation -- the thesis itself asks for "the median" over
+multiple tests (section 6.4). Success is a binomial count over few seeds, where the normal
+approximation breaks down near 0 and 1; the Wilson score interval stays inside [0, 1].
+Every metric is summarized over all episodes of a (world, policy) pair, failed ones included
+(their makespan is the episode length), so a policy cannot look fast by failing.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+SUMMARY_METRICS = ("isr", "makespan", "sum_of_costs", "path_length", "waits", "refusals", "steps",
+                   "seconds", "policy_seconds")
+TABLE_COLUMNS = (("isr", "ISR"), ("makespan", "makespan [steps]"), ("sum_of_costs", "sum of costs [steps]"),
+                 ("path_length", "path length [cells]"), ("waits", "waits"), ("refusals", "refusals"),
+                 ("seconds", "time [s]"))
+Z95 = 1.959963984540054
+
+
+def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """The Wilson score interval for a binomial proportion (95 % by default); (0, 1) for n = 0."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = successes / n
+    z2 = z * z
+    denom = 1.0 + z2 / n
+    centre = (p + z2 / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / denom
+    low, high = centre - half, centre + half
+    # k = 0 and k = n give exactly 0 and 1; keep float rounding from printing 5e-17
+    return (0.0 if successes == 0 else max(0.0, low)), (1.0 if successes == n else min(1.0, high))
+
+
+def quartiles(values: Sequence[float]) -> tuple[float, float, float]:
+    """(q25, median, q75) with linear interpolation; NaNs for an empty sequence."""
+    arr = np.asarray([v for v in values if v is not None], dtype=np.float64)
+    if arr.size == 0:
+        return math.nan, math.nan, math.nan
+    q25, q50, q75 = np.percentile(arr, [25, 50, 75])
+    return float(q25), float(q50), float(q75)
+
+
+def _numeric(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def group(records: Iterable[Mapping[str, Any]], keys: Sequence[str]) -> dict[tuple, list[Mapping[str, Any]]]:
+    """Records grouped by ``keys``, groups in order of first appearance."""
+    out: dict[tuple, list] = {}
+    for r in records:
+        out.setdefault(tuple(r[k] for k in keys), []).append(r)
+    return out
+
+
+def summarize(records: Sequence[Mapping[str, Any]], keys: Sequence[str] = ("world", "policy")) -> list[dict]:
+    """One row per group: episodes, success rate with its Wilson 95 % CI, quartiles per metric.
+
+    Numeric policy statistics (``stats``) are summarized too, as ``stats.<name>``.
+    """
+    rows = []
+    for key, group_records in group(records, keys).items():
+        n = len(group_records)
+        k = sum(bool(r["success"]) for r in group_records)
+        low, high = wilson_interval(k, n)
+        row: dict[str, Any] = dict(zip(keys, key, strict=True))
+        row.update({"n_robots": group_records[0].get("n_robots"), "episodes": n, "successes": k,
+                    "success_rate": k / n, "success_ci_low": low, "success_ci_high": high})
+        metrics = [m for m in SUMMARY_METRICS if any(_numeric(r.get(m)) for r in group_records)]
+        stat_names: list[str] = []
+        for r in group_records:
+            for name, value in (r.get("stats") or {}).items():
+                if (_numeric(value) or isinstance(value, bool)) and name not in stat_names:
+                    stat_names.append(name)
+        columns = [(m, [r.get(m) for r in group_records]) for m in metrics]
+        columns += [(f"stats.{s}", [_as_float((r.get("stats") or {}).get(s)) for r in group_records])
+                    for s in stat_names]
+        for name, values in columns:
+            q25, q50, q75 = quartiles(values)
+            row[f"{name}_median"] = q50
+            row[f"{name}_q25"] = q25
+            row[f"{name}_q75"] = q75
+            row[f"{name}_iqr"] = q75 - q25
+        rows.append(row)
+    return rows
+
+
+def _as_float(value: Any) -> float | None:
+    if isinstance(value, bool):
+        return float(value)
+    return float(value) if _numeric(value) else None
+
+
+def fmt(value: Any) -> str:
+    """Compact numbers for tables: integers as integers, others with 3 significant digits."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e9:
+        return str(int(value))
+    if isinstance(value, float):
+        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+    return str(value)
+
+
+def quartile_cell(row: Mapping[str, Any], metric: str) -> str:
+    if f"{metric}_median" not in row:
+        return "-"
+    median, q25, q75 = row[f"{metric}_median"], row[f"{metric}_q25"], row[f"{metric}_q75"]
+    if q25 == q75:
+        return fmt(median)
+    return f"{fmt(median)} [{fmt(q25)}, {fmt(q75)}]"
+
+
+def success_cell(row: Mapping[str, Any]) -> str:
+    return (f"{row['successes']}/{row['episodes']} = {row['success_rate']:.0%} "
+            f"[{row['success_ci_low']:.0%}, {row['success_ci_high']:.0%}]")
+
+
+def markdown_table(header: Sequence[str], body: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(cells) + " |" for cells in body]
+    return "\n".join(lines)
+
+
+def markdown(rows: Sequence[Mapping[str, Any]], title: str = "", description: str = "") -> str:
+    """The summary as a markdown document with one table."""
+    header = ["world", "policy", "robots", "success [95% CI]"] + [label for _, label in TABLE_COLUMNS]
+    body = [[str(r["world"]), str(r["policy"]), fmt(r.get("n_robots")), success_cell(r)]
+            + [quartile_cell(r, m) for m, _ in TABLE_COLUMNS] for r in rows]
+    parts = [f"# {title}" if title else "# Benchmark summary"]
+    if description:
+        parts.append(description.strip())
+    parts.append("Metrics: median [first quartile, third quartile] over seeds, failed episodes included. "
+                 "Success: successes/episodes with the Wilson 95% interval.")
+    parts.append(markdown_table(header, body))
+    return "\n\n".join(parts) + "\n"
+
+
+def write_csv(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]]) -> None:
+    fields: list[str] = []
+    for r in rows:
+        for k in r:
+            if k not in fields:
+                fields.append(k)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=fields, restval="")
+        writer.writeheader()
+        for r in rows:
+            writer.writerow({k: ("" if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()})

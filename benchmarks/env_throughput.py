@@ -1,0 +1,373 @@
+"""Environment throughput against POGEMA, measured side by side in one invocation.
+
+POGEMA pins old gymnasium/pettingzoo/numpy versions, so it lives in its own virtualenv and
+runs here as a subprocess (``--pogema-python``). Each side runs in a worker process of its
+own interpreter (this same file, ``--worker``), so both use the identical timing code and a
+worker's peak RSS belongs to one environment only. The orchestrator alternates repeats
+between the workers, so background load hits both sides alike; medians are reported.
+
+Timing rules: random actions are drawn before the timed loop; the episode limit is far
+beyond the timed steps, so no reset happens inside it; resets are timed on their own.
+
+    python -m venv /tmp/pogema-venv && /tmp/pogema-venv/bin/pip install pogema
+    python benchmarks/env_throughput.py --pogema-python /tmp/pogema-venv/bin/python
+
+See benchmarks/README.md for what each column means.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+# Only the standard library and numpy at module level: the POGEMA interpreter imports this file too.
+import numpy as np
+
+DENSITY = 0.3
+OBS_RADIUS = 5
+TABLE_CONFIGS = [(8, 16), (64, 64), (256, 128), (1024, 256)]
+SCALING_ROBOTS = [8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096]
+SCALING_SIDE = 256  # one grid for the scaling curve, so only the robot count changes
+NO_LIMIT = 10**9  # episode limit: never reached in the timed loop
+
+
+# ---------------------------------------------------------------------------------------
+# worker side: one environment per process
+# ---------------------------------------------------------------------------------------
+class OursRunner:
+    n_actions_of = {4: 5, 8: 9}
+
+    def __init__(self, n: int, side: int, connectivity: int, seed: int) -> None:
+        import swarm_envs
+        from swarm_envs.worlds import random_world
+
+        self._random_world = random_world
+        self.n, self.side, self.seed = n, side, seed
+        self.world = random_world(side, side, n, DENSITY, seed=seed)
+        self.env = swarm_envs.parallel_env(world=self.world, connectivity=connectivity, obs_radius=OBS_RADIUS,
+                                           max_steps=NO_LIMIT, on_goal="stay")
+        self.n_actions = self.n_actions_of[connectivity]
+        self.env.reset(seed=seed)
+
+    @property
+    def agents(self) -> list[str]:
+        return self.env.possible_agents
+
+    def reset_fresh(self, k: int) -> float:
+        """A reset onto a world the env has not seen: tables (distance maps) are built."""
+        world = self._random_world(self.side, self.side, self.n, DENSITY, seed=self.seed + 1000 + k)
+        t0 = time.perf_counter()
+        self.env.reset(seed=self.seed, options={"world": world})
+        return time.perf_counter() - t0
+
+    def reset_same(self, k: int) -> float:
+        """A reset of the env's own fixed world: tables come from the per-world cache."""
+        t0 = time.perf_counter()
+        self.env.reset(seed=self.seed + k)
+        return time.perf_counter() - t0
+
+    def restore(self) -> None:
+        self.env.reset(seed=self.seed, options={"world": self.world})
+
+    def step(self, actions: dict) -> None:
+        self.env.step(actions)
+
+
+class PogemaRunner:
+    n_actions = 5
+
+    def __init__(self, n: int, side: int, connectivity: int, seed: int) -> None:
+        if connectivity != 4:
+            raise SystemExit("POGEMA has 4-connectivity only")
+        from pogema import GridConfig
+        from pogema.integrations.pettingzoo import parallel_env
+
+        # on_target="nothing": robots stay active on their goal, like our on_goal="stay".
+        self.config = GridConfig(num_agents=n, size=side, density=DENSITY, obs_radius=OBS_RADIUS, seed=seed,
+                                 max_episode_steps=NO_LIMIT, on_target="nothing")
+        self.env = parallel_env(self.config)
+        self.env.reset()
+
+    @property
+    def agents(self) -> list[str]:
+        return self.env.possible_agents
+
+    def reset_fresh(self, k: int) -> float:
+        """POGEMA regenerates its grid on every reset, so every reset is a fresh one."""
+        t0 = time.perf_counter()
+        self.env.reset()
+        return time.perf_counter() - t0
+
+    reset_same = reset_fresh
+
+    def restore(self) -> None:
+        self.env.reset()
+
+    def step(self, actions: dict) -> None:
+        self.env.step(actions)
+
+
+RUNNERS = {"ours": OursRunner, "pogema": PogemaRunner}
+
+
+def _peak_rss_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux reports KiB
+
+
+def worker(kind: str) -> None:
+    """Serve one environment over stdin/stdout, one JSON command per line."""
+    runner = None
+    rng = None
+    for line in sys.stdin:
+        cmd = json.loads(line)
+        op = cmd["op"]
+        if op == "setup":
+            rss_before = _peak_rss_mib()
+            t0 = time.perf_counter()
+            runner = RUNNERS[kind](cmd["n"], cmd["side"], cmd["connectivity"], cmd["seed"])
+            rng = np.random.default_rng(cmd["seed"])
+            for a in _random_actions(rng, runner, 3):  # warm-up (numba dispatch, caches)
+                runner.step(a)
+            out = {"setup_s": time.perf_counter() - t0, "rss_after_imports_mib": rss_before}
+        elif op == "steps":
+            actions = _random_actions(rng, runner, cmd["steps"])
+            t0 = time.perf_counter()
+            for a in actions:
+                runner.step(a)
+            dt = time.perf_counter() - t0
+            out = {"seconds": dt, "steps": cmd["steps"]}
+        elif op == "reset":
+            fn = runner.reset_fresh if cmd["fresh"] else runner.reset_same
+            out = {"seconds": fn(cmd["k"])}
+            runner.restore()
+        elif op == "rss":
+            out = {"peak_rss_mib": _peak_rss_mib()}
+        elif op == "quit":
+            return
+        else:
+            raise SystemExit(f"worker: unknown op {op!r}")
+        sys.stdout.write(json.dumps(out) + "\n")
+        sys.stdout.flush()
+
+
+def _random_actions(rng, runner, steps: int) -> list[dict]:
+    agents = runner.agents
+    draws = rng.integers(0, runner.n_actions, size=(steps, len(agents)))
+    return [dict(zip(agents, row.tolist())) for row in draws]
+
+
+# ---------------------------------------------------------------------------------------
+# orchestrator side
+# ---------------------------------------------------------------------------------------
+class Worker:
+    def __init__(self, label: str, python: str, kind: str, n: int, side: int, connectivity: int, seed: int):
+        self.label = label
+        self.n = n
+        self.proc = subprocess.Popen([python, os.path.abspath(__file__), "--worker", kind],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        self.setup = self.ask(op="setup", n=n, side=side, connectivity=connectivity, seed=seed)
+
+    def ask(self, **cmd) -> dict:
+        self.proc.stdin.write(json.dumps(cmd) + "\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError(f"worker {self.label} died (exit code {self.proc.wait()})")
+        return json.loads(line)
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.stdin.write(json.dumps({"op": "quit"}) + "\n")
+            self.proc.stdin.flush()
+            self.proc.wait()
+
+
+def steps_for(n: int, agent_steps: int) -> int:
+    return max(10, agent_steps // n)
+
+
+def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, resets: int) -> dict:
+    """Alternate repeats over the workers; medians per worker."""
+    steps = steps_for(n, agent_steps)
+    step_s = {w.label: [] for w in workers}
+    reset_fresh = {w.label: [] for w in workers}
+    reset_same = {w.label: [] for w in workers}
+    for _ in range(repeats):
+        for w in workers:
+            r = w.ask(op="steps", steps=steps)
+            step_s[w.label].append(r["seconds"] / r["steps"])
+    for k in range(resets):
+        for w in workers:
+            reset_fresh[w.label].append(w.ask(op="reset", fresh=True, k=k)["seconds"])
+            reset_same[w.label].append(w.ask(op="reset", fresh=False, k=k)["seconds"])
+    out = {}
+    for w in workers:
+        sec = statistics.median(step_s[w.label])
+        out[w.label] = {
+            "seconds_per_step": sec,
+            "agent_steps_per_s": n / sec,
+            "reset_fresh_ms": 1e3 * statistics.median(reset_fresh[w.label]) if resets else float("nan"),
+            "reset_same_ms": 1e3 * statistics.median(reset_same[w.label]) if resets else float("nan"),
+            "peak_rss_mib": w.ask(op="rss")["peak_rss_mib"],
+            "rss_after_imports_mib": w.setup["rss_after_imports_mib"],
+            "steps_per_repeat": steps,
+        }
+    return out
+
+
+def spawn(n: int, side: int, seed: int, pogema_python: str | None, ours_conns=(4, 8)) -> list[Worker]:
+    workers = [Worker(f"ours-{c}", sys.executable, "ours", n, side, c, seed) for c in ours_conns]
+    if pogema_python:
+        workers.append(Worker("pogema-4", pogema_python, "pogema", n, side, 4, seed))
+    return workers
+
+
+def run_table(args) -> list[dict]:
+    rows = []
+    for n, side in args.configs:
+        workers = spawn(n, side, args.seed, args.pogema_python)
+        try:
+            res = measure(workers, n, args.repeats, args.agent_steps, args.resets)
+        finally:
+            for w in workers:
+                w.close()
+        rows.append({"n": n, "side": side, "results": res})
+        print_row(rows[-1], flush=True)
+    return rows
+
+
+def _fmt_k(x: float) -> str:
+    return f"{x / 1e3:,.0f}k" if x >= 1e4 else f"{x:,.0f}"
+
+
+HEADER = ("| robots | grid | conn | ours agent-steps/s | POGEMA agent-steps/s | ratio | ours reset ms "
+          "(new world / cached) | POGEMA reset ms | reset ratio | ours peak RSS MiB | POGEMA peak RSS MiB |")
+
+
+def print_row(row: dict, flush: bool = False) -> None:
+    res = row["results"]
+    pg = res.get("pogema-4")
+    for label in ("ours-4", "ours-8"):
+        if label not in res:
+            continue
+        o = res[label]
+        conn = label.split("-")[1]
+        if pg:
+            ratio = f"{o['agent_steps_per_s'] / pg['agent_steps_per_s']:.1f}x"
+            reset_ratio = f"{pg['reset_fresh_ms'] / o['reset_fresh_ms']:.2f}x"
+            pg_cols = (_fmt_k(pg["agent_steps_per_s"]), ratio, f"{pg['reset_fresh_ms']:.1f}", reset_ratio,
+                       f"{pg['peak_rss_mib']:.0f}")
+        else:
+            pg_cols = ("-", "-", "-", "-", "-")
+        print(f"| {row['n']} | {row['side']}x{row['side']} | {conn} | {_fmt_k(o['agent_steps_per_s'])} | "
+              f"{pg_cols[0]} | {pg_cols[1]} | {o['reset_fresh_ms']:.1f} / {o['reset_same_ms']:.2f} | "
+              f"{pg_cols[2]} | {pg_cols[3]} | {o['peak_rss_mib']:.0f} | {pg_cols[4]} |", flush=flush)
+
+
+def run_scaling(args) -> list[dict]:
+    points = []
+    for n in args.scaling:
+        workers = spawn(n, SCALING_SIDE, args.seed, args.pogema_python, ours_conns=(4,))
+        try:
+            res = measure(workers, n, max(1, args.repeats // 2), args.agent_steps // 2, resets=0)
+        finally:
+            for w in workers:
+                w.close()
+        points.append({"n": n, "results": res})
+        line = ", ".join(f"{k} {v['seconds_per_step'] * 1e3:.3f} ms/step" for k, v in res.items())
+        print(f"scaling {n} robots on {SCALING_SIDE}x{SCALING_SIDE}: {line}", flush=True)
+    return points
+
+
+def plot_scaling(points: list[dict], path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=120)
+    labels = {"ours-4": "swarm-envs (4-conn)", "pogema-4": "POGEMA 1.4.0 (4-conn)"}
+    for key, label in labels.items():
+        xs = [p["n"] for p in points if key in p["results"]]
+        ys = [p["results"][key]["seconds_per_step"] for p in points if key in p["results"]]
+        if xs:
+            ax.loglog(xs, ys, "o-", label=label)
+    ax.set_xlabel("robots")
+    ax.set_ylabel("seconds per joint step (PettingZoo parallel API)")
+    ax.set_title(f"Step time, {SCALING_SIDE}x{SCALING_SIDE} grid, density {DENSITY}, obs radius {OBS_RADIUS}")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _parse_configs(text: str) -> list[tuple[int, int]]:
+    """``8x16,64x64``: robots x grid side."""
+    out = []
+    for item in text.split(","):
+        try:
+            n, side = (int(v) for v in item.lower().split("x"))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"config {item!r} is not ROBOTSxSIDE, e.g. 64x64") from None
+        out.append((n, side))
+    return out
+
+
+def _parse_ints(text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of integers") from None
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--worker", choices=sorted(RUNNERS), help=argparse.SUPPRESS)
+    p.add_argument("--pogema-python", help="interpreter of a virtualenv with `pip install pogema`")
+    p.add_argument("--configs", type=_parse_configs, default=TABLE_CONFIGS, help="e.g. 8x16,64x64")
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--resets", type=int, default=3)
+    p.add_argument("--agent-steps", type=int, default=100_000, help="agent-steps per timed repeat")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--scaling", type=_parse_ints, default=SCALING_ROBOTS, help="robot counts for the plot")
+    p.add_argument("--no-scaling", action="store_true")
+    p.add_argument("--plot", default="benchmarks/results/env_scaling.png")
+    p.add_argument("--json", default="benchmarks/results/env_throughput.json")
+    args = p.parse_args(argv)
+    if args.worker:
+        worker(args.worker)
+        return 0
+    if args.pogema_python and not os.path.exists(args.pogema_python):
+        p.error(f"--pogema-python {args.pogema_python!r} does not exist")
+    if not args.pogema_python:
+        print("no --pogema-python given: measuring swarm-envs only", file=sys.stderr)
+
+    print(f"density {DENSITY}, obs radius {OBS_RADIUS}, {args.repeats} repeats (median), "
+          f"~{args.agent_steps} agent-steps per repeat, random actions; POGEMA on_target='nothing'")
+    print(HEADER)
+    print("|" + "---|" * (HEADER.count("|") - 1))
+    rows = run_table(args)
+    result = {"table": rows}
+    if not args.no_scaling:
+        points = run_scaling(args)
+        result["scaling"] = points
+        plot_scaling(points, args.plot)
+        print(f"wrote {args.plot}")
+    if args.json:
+        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
+        with open(args.json, "w") as f:
+            json.dump(result, f, indent=1)
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

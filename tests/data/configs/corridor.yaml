@@ -1,0 +1,6 @@
+name: tiny-corridor
+description: "Two robots swapping ends of a short open corridor."
+map: |
+  ......
+  A.@@.b
+  B....a
