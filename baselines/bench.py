@@ -324,8 +324,9 @@ def run_experiment(experiment: Experiment, workers: int | None = None, backend: 
     paths: dict[int, dict] = {}
     from tqdm import tqdm
 
-    with tqdm(total=len(todo), desc=experiment.name, unit="ep", disable=not progress, leave=False,
-              dynamic_ncols=True) as bar:
+    # disable=None: a bar on a terminal, none in logs and pipes; --no-progress turns it off everywhere
+    with tqdm(total=len(todo), desc=experiment.name, unit="ep", disable=None if progress else True,
+              leave=False, dynamic_ncols=True) as bar:
         for episode, record, path in stream:
             records[episode] = record
             if path is not None:

@@ -189,7 +189,7 @@ def cmd_bench(args) -> int:
     records, paths = run_experiment(experiment, workers=args.workers, backend=args.backend,
                                     address=args.address, progress=not args.no_progress)
     written = write_bench_outputs(out, experiment, records, paths, figures=not args.no_figures)
-    _print(markdown(summarize(records), title=experiment.name).split("\n\n", 2)[-1].rstrip())
+    _print(markdown(summarize(records), title=experiment.name).rstrip())
     _print(f"wrote {len(written)} files to {out}/ (records.jsonl, summary.md, summary.csv"
            + (", figures/" if not args.no_figures else "") + ")")
     return 0
@@ -210,7 +210,7 @@ def cmd_sweep(args) -> int:
                                 address=args.address, progress=not args.no_progress)
     rows = sweep_mod.kpi_rows(sweep, records)
     written = sweep_mod.write_outputs(out, sweep, experiment, records, rows, figures=not args.no_figures)
-    _print(sweep_mod.markdown(sweep, rows).split("\n\n", 2)[-1].rstrip())
+    _print(sweep_mod.markdown(sweep, rows).rstrip())
     _print(f"wrote {len(written)} files to {out}/")
     return 0
 

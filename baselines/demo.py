@@ -73,7 +73,8 @@ def main(out: str | os.PathLike = "runs/demo", workers: int | None = None, video
     out = Path(out)
     results: dict[tuple[str, str], tuple[dict, dict]] = {}
     with StagedDir(out) as stage:
-        with tqdm(total=len(jobs), desc="demo", unit="ep", disable=not progress, leave=False) as bar:
+        with tqdm(total=len(jobs), desc="demo", unit="ep", disable=None if progress else True,
+                  leave=False) as bar:
             if workers == 1:
                 for w, text, p, spec in jobs:
                     results[(w, p)] = _episode(w, text, p, spec, str(stage.path), video)
@@ -109,6 +110,7 @@ def main(out: str | os.PathLike = "runs/demo", workers: int | None = None, video
             encoding="utf-8")
     print(f"Worlds: {describe}; seed {SEED}\n")
     print(table)
-    kinds = "a PNG" + (" and an MP4 per world" if video else "")
-    print(f"\nwrote {kinds} per policy, summary.md and directions.png to {out}/")
+    videos = " and an MP4 video per world" if video else ""
+    print(f"\nwrote to {out}/: per policy a PNG of its paths on both worlds{videos}; "
+          f"summary.md, records.jsonl, directions.png")
     return 0

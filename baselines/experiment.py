@@ -235,6 +235,8 @@ def _env(doc: _Doc, value: Any, max_steps: int) -> dict[str, Any]:
 
 def _worlds(doc: _Doc, value: Any) -> tuple[WorldEntry, ...]:
     from swarm_envs.worlds import WorldError, resolve
+    from swarm_envs.worlds import parse_spec as parse_world_spec
+    from swarm_envs.worlds.spec import SCHEMAS
 
     path = ("worlds",)
     if not isinstance(value, list) or not value:
@@ -254,7 +256,10 @@ def _worlds(doc: _Doc, value: Any) -> tuple[WorldEntry, ...]:
         if text.endswith((".yaml", ".yml")) and not Path(text).is_absolute() and (base / text).is_file():
             text = str(base / text)
         try:
-            source = resolve(text)
+            if text.partition(":")[0] in SCHEMAS and not Path(text).exists():
+                source = parse_world_spec(text)  # a spec: its own error is the useful one
+            else:
+                source = resolve(text)
         except WorldError as exc:
             raise doc.error(where + ("world",), str(exc)) from None
         name = _str(doc, item.get("name", item["world"]), where + ("name",))

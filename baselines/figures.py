@@ -23,6 +23,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.colors  # noqa: E402
+import matplotlib.lines  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
@@ -61,7 +62,7 @@ def _save(fig, path: str | os.PathLike) -> None:
 def _panel_size(shape: tuple[int, int]) -> tuple[float, float]:
     h, w = shape
     width = float(np.clip(w * 0.28, 3.5, 9.0))
-    return width, float(np.clip(width * h / w, 2.0, 9.0)) + 0.6
+    return width, float(np.clip(width * h / w, 1.2, 9.0)) + 1.1  # + title and axis labels
 
 
 def draw_world(ax, obstacles: np.ndarray, starts: np.ndarray, goals: np.ndarray, labels: bool = True) -> None:
@@ -124,10 +125,12 @@ def paths_figure(path: str | os.PathLike, panels: Sequence[Mapping[str, Any]], t
     for ax in list(axes.flat)[len(panels):]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="upper right", fontsize=8, frameon=False)
     n = np.asarray(first["starts"]).shape[0]
     fig.suptitle(title or f"World {first.get('world', '')}: {shape[0]} x {shape[1]}, {n} robots", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    fig.legend(handles + [matplotlib.lines.Line2D([], [], color="#777777", linewidth=1.8)],
+               labels + ["robot path (one colour per robot)"], loc="lower center", ncols=3, fontsize=8,
+               frameon=False)
     _save(fig, path)
 
 
@@ -296,18 +299,24 @@ def parameter_figure(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]],
         positions = {v: (float(v) if numeric else k) for k, v in enumerate(values)}
         for j, (key, label) in enumerate(metrics):
             ax = axes[i, j]
+            scale = 100.0 if key == "success_rate" else 1.0  # shown in percent
             xs = [positions[r[param]] for r in rows if _finite(r.get(key))]
-            ys = [float(r[key]) for r in rows if _finite(r.get(key))]
+            ys = [scale * float(r[key]) for r in rows if _finite(r.get(key))]
             ax.scatter(xs, ys, s=12, alpha=0.5, color="#555555")
             med_x, med_y = [], []
             for v in values:
-                group_values = [float(r[key]) for r in rows if r[param] == v and _finite(r.get(key))]
+                group_values = [scale * float(r[key]) for r in rows if r[param] == v and _finite(r.get(key))]
                 if group_values:
                     med_x.append(positions[v])
                     med_y.append(float(np.median(group_values)))
             ax.plot(med_x, med_y, marker="o", color="#c03020", linewidth=1.5)
             if not numeric:
-                ax.set_xticks(range(len(values)), [str(v) for v in values])
+                ax.set_xticks(range(len(values)), [str(v).lower() if isinstance(v, bool) else str(v)
+                                                   for v in values])
+            elif len(values) <= 8:
+                ax.set_xticks(sorted(float(v) for v in values), [f"{v:g}" for v in sorted(values)])
+            if key == "success_rate":
+                ax.set_ylim(-5, 105)
             ax.set_xlabel(param)
             ax.set_ylabel(label, fontsize=8)
             ax.grid(alpha=0.3)

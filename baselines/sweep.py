@@ -211,7 +211,7 @@ def write_outputs(out: str | os.PathLike, sweep: Sweep, experiment: Experiment, 
 
             for world in sweep.worlds:
                 world_rows = [r for r in rows if r["world"] == world.name]
-                metrics = [("success_rate", "success rate"), ("iterations_median", "iterations (median)")]
+                metrics = [("success_rate", "success rate [%]"), ("iterations_median", "iterations (median)")]
                 metrics += [(k, label) for k, label, _ in KPIS
                             if any(r.get(k) is not None for r in world_rows)]
                 name = f"figures/kpis_{slug(world.name)}.png"

@@ -40,6 +40,13 @@ NO_LIMIT = 10**9  # episode limit: never reached in the timed loop
 # ---------------------------------------------------------------------------------------
 # worker side: one environment per process
 # ---------------------------------------------------------------------------------------
+def _timed(fn, *args, **kwargs) -> dict:
+    """Wall and process CPU seconds of one call (CPU time is steadier on a shared machine)."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    fn(*args, **kwargs)
+    return {"wall": time.perf_counter() - t0, "cpu": time.process_time() - c0}
+
+
 class OursRunner:
     n_actions_of = {4: 5, 8: 9}
 
@@ -62,15 +69,11 @@ class OursRunner:
     def reset_fresh(self, k: int) -> float:
         """A reset onto a world the env has not seen: tables (distance maps) are built."""
         world = self._random_world(self.side, self.side, self.n, DENSITY, seed=self.seed + 1000 + k)
-        t0 = time.perf_counter()
-        self.env.reset(seed=self.seed, options={"world": world})
-        return time.perf_counter() - t0
+        return _timed(self.env.reset, seed=self.seed, options={"world": world})
 
     def reset_same(self, k: int) -> float:
         """A reset of the env's own fixed world: tables come from the per-world cache."""
-        t0 = time.perf_counter()
-        self.env.reset(seed=self.seed + k)
-        return time.perf_counter() - t0
+        return _timed(self.env.reset, seed=self.seed + k)
 
     def restore(self) -> None:
         self.env.reset(seed=self.seed, options={"world": self.world})
@@ -100,9 +103,7 @@ class PogemaRunner:
 
     def reset_fresh(self, k: int) -> float:
         """POGEMA regenerates its grid on every reset, so every reset is a fresh one."""
-        t0 = time.perf_counter()
-        self.env.reset()
-        return time.perf_counter() - t0
+        return _timed(self.env.reset)
 
     reset_same = reset_fresh
 
@@ -137,14 +138,13 @@ def worker(kind: str) -> None:
             out = {"setup_s": time.perf_counter() - t0, "rss_after_imports_mib": rss_before}
         elif op == "steps":
             actions = _random_actions(rng, runner, cmd["steps"])
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             for a in actions:
                 runner.step(a)
-            dt = time.perf_counter() - t0
-            out = {"seconds": dt, "steps": cmd["steps"]}
+            out = {"wall": time.perf_counter() - t0, "cpu": time.process_time() - c0, "steps": cmd["steps"]}
         elif op == "reset":
             fn = runner.reset_fresh if cmd["fresh"] else runner.reset_same
-            out = {"seconds": fn(cmd["k"])}
+            out = fn(cmd["k"])
             runner.restore()
         elif op == "rss":
             out = {"peak_rss_mib": _peak_rss_mib()}
@@ -192,8 +192,8 @@ def steps_for(n: int, agent_steps: int) -> int:
     return max(10, agent_steps // n)
 
 
-def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, resets: int) -> dict:
-    """Alternate repeats over the workers; medians per worker."""
+def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, resets: int, clock: str) -> dict:
+    """Alternate repeats over the workers; medians per worker, on ``clock`` ("wall" or "cpu")."""
     steps = steps_for(n, agent_steps)
     step_s = {w.label: [] for w in workers}
     reset_fresh = {w.label: [] for w in workers}
@@ -201,11 +201,11 @@ def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, reset
     for _ in range(repeats):
         for w in workers:
             r = w.ask(op="steps", steps=steps)
-            step_s[w.label].append(r["seconds"] / r["steps"])
+            step_s[w.label].append(r[clock] / r["steps"])
     for k in range(resets):
         for w in workers:
-            reset_fresh[w.label].append(w.ask(op="reset", fresh=True, k=k)["seconds"])
-            reset_same[w.label].append(w.ask(op="reset", fresh=False, k=k)["seconds"])
+            reset_fresh[w.label].append(w.ask(op="reset", fresh=True, k=k)[clock])
+            reset_same[w.label].append(w.ask(op="reset", fresh=False, k=k)[clock])
     out = {}
     for w in workers:
         sec = statistics.median(step_s[w.label])
@@ -233,7 +233,7 @@ def run_table(args) -> list[dict]:
     for n, side in args.configs:
         workers = spawn(n, side, args.seed, args.pogema_python)
         try:
-            res = measure(workers, n, args.repeats, args.agent_steps, args.resets)
+            res = measure(workers, n, args.repeats, args.agent_steps, args.resets, args.clock)
         finally:
             for w in workers:
                 w.close()
@@ -275,7 +275,7 @@ def run_scaling(args) -> list[dict]:
     for n in args.scaling:
         workers = spawn(n, SCALING_SIDE, args.seed, args.pogema_python, ours_conns=(4,))
         try:
-            res = measure(workers, n, max(1, args.repeats // 2), args.agent_steps // 2, resets=0)
+            res = measure(workers, n, max(1, args.repeats // 2), args.agent_steps // 2, 0, args.clock)
         finally:
             for w in workers:
                 w.close()
@@ -337,6 +337,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--resets", type=int, default=3)
     p.add_argument("--agent-steps", type=int, default=100_000, help="agent-steps per timed repeat")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--clock", choices=("cpu", "wall"), default="cpu",
+                   help="process CPU time (default: steadier when other jobs share the cores) or wall time")
     p.add_argument("--scaling", type=_parse_ints, default=SCALING_ROBOTS, help="robot counts for the plot")
     p.add_argument("--no-scaling", action="store_true")
     p.add_argument("--plot", default="benchmarks/results/env_scaling.png")
@@ -351,7 +353,8 @@ def main(argv: list[str] | None = None) -> int:
         print("no --pogema-python given: measuring swarm-envs only", file=sys.stderr)
 
     print(f"density {DENSITY}, obs radius {OBS_RADIUS}, {args.repeats} repeats (median), "
-          f"~{args.agent_steps} agent-steps per repeat, random actions; POGEMA on_target='nothing'")
+          f"~{args.agent_steps} agent-steps per repeat, random actions, {args.clock} time; "
+          "POGEMA on_target='nothing'")
     print(HEADER)
     print("|" + "---|" * (HEADER.count("|") - 1))
     rows = run_table(args)

@@ -14,6 +14,15 @@ against scipy with sqrt(2) diagonals, pyastar2d's path length against scipy with
 weights. Both must be optimal in their own model; the costs of one model are not comparable
 to those of the other. The default-corner-rule graph (``corner_cutting=False``) is timed too.
 
+The weights change the search, not just the numbers: with unit diagonals and the Chebyshev
+heuristic, A* on a 20% random grid walks almost straight to the goal (the heuristic is exact
+on most cells), while with sqrt(2) diagonals every detour around an obstacle costs something
+and A* has to expand every cell with f < C*: about 30x more nodes on 1024 x 1024. So the row
+"astar heap, pyastar2d's model" runs our heap kernel on pyastar2d's exact problem (unit move
+costs, Chebyshev h, corner cutting; called through the same flat-graph preparation as
+``astar``): that is the like-for-like implementation comparison; "astar heap" is the
+thesis' problem.
+
 scipy.sparse.csgraph.dijkstra has no target, so a query is a full single-source run: it is
 the reference for ``distance_map`` (same work: every distance from one cell), not for A*.
 
@@ -34,6 +43,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from swarm_envs.planning import GridGraph, astar, bidirectional_astar, dijkstra, distance_map  # noqa: E402
+from swarm_envs.planning import _kernels as K  # noqa: E402
+from swarm_envs.planning.search import cell_index, flat_graph  # noqa: E402
 
 try:
     import pyastar2d
@@ -57,7 +68,8 @@ def scipy_graph(grid: GridGraph, unit_weights: bool = False):
         rows.append(src)
         cols.append(src + int(dr) * w + int(dc))
         data.append(np.full(len(src), 1.0 if unit_weights else cost))
-    return csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w))
+    edges = (np.concatenate(rows), np.concatenate(cols))
+    return csr_matrix((np.concatenate(data), edges), shape=(h * w, h * w))
 
 
 def timed(fn):
@@ -70,6 +82,15 @@ def pyastar_cost(path) -> float:
     return float(len(path) - 1) if path is not None else float("inf")
 
 
+def astar_unit_model(grid: GridGraph, start, goal):
+    """Our heap A* kernel on pyastar2d's problem: every move costs 1, Chebyshev heuristic."""
+    s = cell_index(grid, start, "start")
+    t = cell_index(grid, goal, "goal")
+    masks, dflat, costs, w = flat_graph(grid)
+    found, path, _, expanded, _ = K.astar_heap(masks, dflat, np.ones_like(costs), w, s, t, K.H_CHEBYSHEV, 0.5)
+    return found, path, expanded
+
+
 def warm_up(grid: GridGraph) -> float:
     """Load (or compile) every kernel once; returns the seconds it took, so the table is steady state."""
     t0 = time.perf_counter()
@@ -78,6 +99,7 @@ def warm_up(grid: GridGraph) -> float:
     bidirectional_astar(small, (0, 0), (3, 3))
     dijkstra(small, (0, 0), (3, 3))
     distance_map(small, (0, 0))
+    astar_unit_model(small, (0, 0), (3, 3))
     return time.perf_counter() - t0
 
 
@@ -133,17 +155,24 @@ def run_size(side: int, n_queries: int, density: float, seed: int) -> None:
             dm = results["distance_map"].reshape(-1)
             if not np.allclose(dm, dist, rtol=1e-9, equal_nan=False):
                 mismatches["distance_map"] = mismatches.get("distance_map", 0) + 1
+        seconds, (found, upath, n_exp) = timed(lambda s=s, t=t: astar_unit_model(grid_cut, s, t))
+        record("astar heap, pyastar2d's model", seconds, n_exp)
+        unit_exact = None
+        if sp_unit is not None:
+            unit_exact = scipy_dijkstra(sp_unit, indices=s[0] * side + s[1])[t[0] * side + t[1]]
+            if not np.isclose(len(upath) - 1 if found else np.inf, unit_exact):
+                key = "astar heap, pyastar2d's model"
+                mismatches[key] = mismatches.get(key, 0) + 1
         if pyastar2d is not None:
             seconds, path = timed(lambda s=s, t=t: pyastar2d.astar_path(weights, s, t, allow_diagonal=True))
             record("pyastar2d (C++)", seconds)
-            if sp_unit is not None:
-                unit_exact = scipy_dijkstra(sp_unit, indices=s[0] * side + s[1])[t[0] * side + t[1]]
-                if not np.isclose(pyastar_cost(path), unit_exact):
-                    mismatches["pyastar2d (C++)"] = mismatches.get("pyastar2d (C++)", 0) + 1
+            if unit_exact is not None and not np.isclose(pyastar_cost(path), unit_exact):
+                mismatches["pyastar2d (C++)"] = mismatches.get("pyastar2d (C++)", 0) + 1
 
     med = {k: statistics.median(v) for k, v in times.items()}
     print(f"\n### {side} x {side}, {density:.0%} obstacles, {n_queries} queries, seed {seed}\n")
-    print(f"free cells {len(free)}; ours on 8-connected with corner cutting (pyastar2d's edge set) unless noted\n")
+    print(f"free cells {len(free)}; ours on 8-connected with corner cutting (pyastar2d's edge set) "
+          "unless noted\n")
     ref_astar = med.get("pyastar2d (C++)")
     ref_map = med.get("scipy dijkstra (single source)")
     print("| method | median ms/query | vs pyastar2d | vs scipy | median expanded | cost mismatches |")
@@ -155,10 +184,13 @@ def run_size(side: int, n_queries: int, density: float, seed: int) -> None:
         mm = str(mismatches.get(name, 0)) if (sp_graph is not None) else "not checked"
         print(f"| {name} | {1000 * m:.3f} | {vs_py} | {vs_sp} | {ex} | {mm} |")
     if ref_astar:
-        per = [a / b for a, b in zip(times["astar heap"], times["pyastar2d (C++)"], strict=True)]
-        print(f"\nheap A* / pyastar2d, median of per-query ratios: {statistics.median(per):.2f}x")
+        print()
+        for name in ("astar heap, pyastar2d's model", "astar heap"):
+            per = [a / b for a, b in zip(times[name], times["pyastar2d (C++)"], strict=True)]
+            print(f"{name} / pyastar2d, median of per-query ratios: {statistics.median(per):.2f}x")
     if ref_map:
-        per = [a / b for a, b in zip(times["distance_map"], times["scipy dijkstra (single source)"], strict=True)]
+        sp_times = times["scipy dijkstra (single source)"]
+        per = [a / b for a, b in zip(times["distance_map"], sp_times, strict=True)]
         print(f"distance_map / scipy dijkstra, median of per-query ratios: {statistics.median(per):.2f}x")
 
 

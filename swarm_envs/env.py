@@ -25,6 +25,7 @@ from swarm_envs.config import ConfigError, EnvConfig
 from swarm_envs.core.dynamics import JointStepper
 from swarm_envs.core.metrics import EpisodeMetrics
 from swarm_envs.core.observations import CHANNELS, ObservationBuilder
+from swarm_envs.core.rewards import base_rewards
 from swarm_envs.core.state import TablesCache, WorldTables
 from swarm_envs.worlds.world import World
 
@@ -151,7 +152,7 @@ class SwarmParallelEnv(ParallelEnv):
         self._world = world
         self._tables = self._cache.get(world, cfg.connectivity, cfg.corner_cutting)
         self._obs_builder = ObservationBuilder(world.obstacles, cfg.obs_radius, self._tables.grid.deltas,
-                                               self._tables.first_moves)
+                                               self._tables.first_moves, self._tables.move_masks)
         self._stepper = JointStepper(self._tables.move_masks, self._deltas)
         self._goal_cells = [tuple(g) for g in world.goals.tolist()]
         n = self.n_robots
@@ -171,8 +172,9 @@ class SwarmParallelEnv(ParallelEnv):
         self._renderer = None
         if self.render_mode is not None:
             self._trail.append(self._pos.copy())
-        obs = self._observations()
-        infos = self._infos()
+        self._at_goal_now = self._at_goal()
+        self._on_goal = (self._pos == world.goals).all(axis=1)
+        obs, infos = self._observe(self.agents, self._live)
         if self.render_mode == "human":
             self.render()
         return obs, infos
@@ -185,22 +187,15 @@ class SwarmParallelEnv(ParallelEnv):
         acted = self._present.copy()
         joint = self._joint_action(actions, acted)
 
-        at_goal_before = self._at_goal()  # robots off the grid are never at their goal
+        at_goal_before = self._at_goal_now
         previous = self._pos.copy() if rw.progress else None
         moved = self._stepper.apply(self._pos, joint, acted, self._occ)
-        refused = acted & (joint > 0) & ~moved
         self._t += 1
+        refused, self._on_goal, at_goal_after = self._metrics.record(
+            acted, joint, moved, self._move_costs, self._pos, self._world.goals, at_goal_before)
         self._refused = refused
 
-        at_goal_after = self._at_goal()
-        self._metrics.record(acted, (joint == 0) & ~at_goal_before, moved, self._move_costs[joint],
-                             refused, at_goal_after)
-
-        # Terms are added in a fixed order so rewards stay bit-identical across versions.
-        reward = np.where(refused, rw.refused, 0.0)
-        reward += np.where(at_goal_after & ~at_goal_before, rw.arrival, 0.0)
-        reward += np.where(at_goal_before & ~at_goal_after, rw.leave_goal, 0.0)
-        reward += np.where(acted & ~at_goal_after, rw.step, 0.0)
+        reward = base_rewards(rw, refused, at_goal_before, at_goal_after, acted)
         if rw.progress:
             dmaps = self._tables.distance_maps
             idx = np.arange(self.n_robots)
@@ -210,14 +205,15 @@ class SwarmParallelEnv(ParallelEnv):
 
         truncate = self._t >= cfg.max_steps
         if cfg.on_goal == "stay":
-            solved = bool(at_goal_after[acted].all())
+            solved = bool(at_goal_after.all())  # everyone is on the grid in "stay" mode
             terminated = dict.fromkeys(live, solved)
             if solved and rw.success:
                 reward += np.where(acted, rw.success, 0.0)
             truncated = dict.fromkeys(live, truncate and not solved)
             keep = None if not (solved or truncate) else np.zeros(len(rows), dtype=bool)
+            self._at_goal_now = at_goal_after
         else:
-            arrived = acted & at_goal_after
+            arrived = at_goal_after  # robots that acted and stand on their goal
             gone = arrived[rows]
             terminated = dict(zip(live, gone.tolist()))
             self._finish(arrived)
@@ -225,12 +221,12 @@ class SwarmParallelEnv(ParallelEnv):
                 reward += np.where(acted, rw.success, 0.0)
             truncated = dict(zip(live, (~gone & truncate).tolist()))
             keep = None if not (truncate or gone.any()) else ~gone & (not truncate)
+            self._at_goal_now = at_goal_after & self._present
 
         if self.render_mode is not None:
             self._trail.append(self._pos.copy())
-        obs = self._observations(live, rows)
-        infos = self._infos(live, rows)
-        rewards = dict(zip(live, reward[rows].tolist()))
+        obs, infos = self._observe(live, rows)
+        rewards = dict(zip(live, reward[rows].tolist() if len(rows) < self.n_robots else reward.tolist()))
 
         if keep is not None:  # someone left: the live list shrinks (a new list, as PettingZoo expects)
             self.agents = [a for a, k in zip(live, keep.tolist()) if k]
@@ -251,23 +247,17 @@ class SwarmParallelEnv(ParallelEnv):
         which also names the culprit when an agent or action is invalid.
         """
         n = self.n_robots
-        joint = np.zeros(n, dtype=np.int64)
         if len(actions) == len(self.agents) and list(actions) == self.agents:
             values = np.asarray(list(actions.values()))
-            if values.dtype.kind in "iub":
-                acts = values.astype(np.int64)
-            elif values.dtype.kind == "f":
-                acts = values.astype(np.int64)
-                if not np.array_equal(acts, values):
-                    acts = None
-            else:
-                acts = None
-            if acts is not None and acts.size and (acts.min() < 0 or acts.max() >= len(self._deltas)):
-                acts = None
-            if acts is not None:
-                joint[self._live] = acts
-                joint[~present] = 0
-                return joint
+            if values.dtype != np.int64 and values.dtype.kind in "iub":
+                values = values.astype(np.int64)
+            elif values.dtype.kind == "f" and np.array_equal(values, values.astype(np.int64)):
+                values = values.astype(np.int64)
+            if values.dtype == np.int64:
+                joint = self._stepper.scatter(self._live, values, present)
+                if joint is not None:
+                    return joint
+        joint = np.zeros(n, dtype=np.int64)
         for agent, action in actions.items():
             i = self.agent_name_mapping.get(agent)
             if i is None:
@@ -300,35 +290,29 @@ class SwarmParallelEnv(ParallelEnv):
             self._occ[cells[:, 0], cells[:, 1]] = -1
             self._present &= ~gone
 
-    def _observations(self, agents: list[str] | None = None, rows: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """One (L, 4, S, S) array for the listed agents; each agent gets a view of its row."""
-        if agents is None:
-            agents, rows = self.agents, self._live
-        windows = self._obs_builder.build(self._pos, self._world.goals, self._present, rows)
-        return dict(zip(agents, windows))
+    def _observe(self, agents: list[str], rows: np.ndarray) -> tuple[dict, dict]:
+        """Observations and infos of the listed agents (robot indices ``rows``).
+
+        One kernel call writes every window and action mask into two arrays; each agent gets
+        views of its rows, and its info dict is filled from whole-array ``tolist`` reads.
+        """
+        windows, masks = self._obs_builder.build_with_masks(self._pos, self._world.goals, self._present, rows)
+        obs = dict(zip(agents, windows))
+        if len(rows) == self.n_robots:
+            pos, goal_cells, on_goal, refused = self._pos, self._goal_cells, self._on_goal, self._refused
+        else:
+            pos, on_goal, refused = self._pos[rows], self._on_goal[rows], self._refused[rows]
+            goal_cells = [self._goal_cells[i] for i in rows.tolist()]
+        infos = {
+            a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
+            for a, p, g, ag, m, rf in zip(agents, map(tuple, pos.tolist()), goal_cells, on_goal.tolist(),
+                                          masks, refused.tolist())
+        }
+        return obs, infos
 
     def action_masks(self) -> np.ndarray:
         """(N, n_actions) int8: 1 for wait and for moves not blocked by walls, obstacles or corners."""
         return self._tables.action_mask_rows[self._tables.move_codes[self._pos[:, 0], self._pos[:, 1]]]
-
-    def _infos(self, agents: list[str] | None = None, rows: np.ndarray | None = None) -> dict[str, dict]:
-        """Per-agent info dicts, built from whole-array reads.
-
-        ``action_mask`` is a row of one fresh (L, n_actions) array read from the per-world
-        table of masks by cell (``tables.move_codes``), so agents never share an array.
-        """
-        if agents is None:
-            agents, rows = self.agents, self._live
-        pos = self._pos[rows]
-        goals = self._world.goals[rows]
-        at_goal = (pos == goals).all(axis=1).tolist()
-        masks = self._tables.action_mask_rows[self._tables.move_codes[pos[:, 0], pos[:, 1]]]
-        refused = self._refused[rows].tolist()
-        goal_cells = self._goal_cells if len(rows) == self.n_robots else [self._goal_cells[i] for i in rows]
-        return {
-            a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
-            for a, p, g, ag, m, rf in zip(agents, map(tuple, pos.tolist()), goal_cells, at_goal, masks, refused)
-        }
 
     def state(self) -> np.ndarray:
         """Global view (3, H, W) float32: obstacles, robots on the grid, goals of robots on the grid."""

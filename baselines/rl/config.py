@@ -116,7 +116,8 @@ class TrainConfig:
                 kw[key] = _integer(mapping[key], source, key, minimum=0 if key == "seed" else 1)
         if "algorithm" in mapping:
             if mapping["algorithm"] not in ALGORITHMS:
-                raise ConfigError(f"{source}: algorithm must be one of {ALGORITHMS}, got {mapping['algorithm']!r}")
+                raise ConfigError(f"{source}: algorithm must be one of {ALGORITHMS}, "
+                                  f"got {mapping['algorithm']!r}")
             kw["algorithm"] = mapping["algorithm"]
         if "env" in mapping:
             env = _mapping(mapping["env"], source, "env")
@@ -132,7 +133,8 @@ class TrainConfig:
         if "network" in mapping:
             kw["network"] = _network(mapping["network"], source)
         if "eval" in mapping:
-            kw["eval"] = None if mapping["eval"] is None else _section(EvalConfig, mapping["eval"], source, "eval")
+            raw = mapping["eval"]
+            kw["eval"] = None if raw is None else _section(EvalConfig, raw, source, "eval")
         cfg = cls(**kw)
         cfg.check(source)
         return cfg
@@ -144,7 +146,8 @@ class TrainConfig:
             raise ConfigError(f"{source}: ppo.batch_size {p.batch_size} must divide the rollout size "
                               f"{slots * p.n_steps} (robots x copies x n_steps)")
         if self.env.on_goal != "stay":
-            raise ConfigError(f"{source}: env.on_goal must be 'stay' for training (a fixed robot set per slot)")
+            raise ConfigError(f"{source}: env.on_goal must be 'stay' for training "
+                              f"(a fixed robot set per slot)")
         if self.eval is not None:
             try:
                 parse_spec(self.eval.world)
@@ -217,7 +220,8 @@ def _network(value: Any, source: str) -> NetworkConfig:
             layers = mapping[key]
             if not isinstance(layers, list) or not all(
                     isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in layers):
-                raise ConfigError(f"{source}: network.{key} must be a list of layer sizes >= 1, got {layers!r}")
+                raise ConfigError(f"{source}: network.{key} must be a list of layer sizes >= 1, "
+                                  f"got {layers!r}")
             kw[key] = tuple(layers)
     if "activation" in mapping:
         if mapping["activation"] not in ACTIVATIONS:

@@ -72,13 +72,15 @@ def train(cfg: TrainConfig, out_dir: str | Path, progress: bool = True, verbose:
     model.set_logger(configure(str(out), ["csv"] + (["stdout"] if verbose else [])))
     metrics = SwarmMetricsCallback()
     callbacks = [metrics] + ([ProgressBarCallback(cfg.total_timesteps)] if progress else [])
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     model.learn(total_timesteps=cfg.total_timesteps, callback=CallbackList(callbacks))
-    seconds = time.perf_counter() - start
+    seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
     model.save(str(out / MODEL_FILE))
     vec.close()
     write_curve(metrics.rows, out)
-    summary = {"train_seconds": seconds, "timesteps": int(model.num_timesteps)}
+    # CPU seconds stand in for wall time on an otherwise idle machine (training runs one thread).
+    summary = {"train_seconds": seconds, "train_cpu_seconds": cpu_seconds,
+               "timesteps": int(model.num_timesteps)}
     if cfg.eval is not None:
         from baselines.rl.evaluate import evaluate_model
 

@@ -24,7 +24,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 
 from swarm_envs.config import ConfigError, EnvConfig
@@ -180,10 +179,3 @@ class SwarmVecEnv(VecEnv):
     def get_images(self):
         raise NotImplementedError("render single environments through swarm_envs, not the training adapter")
 
-
-def check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
-    """Raise if the spaces are not the (4, S, S) window and a discrete action set."""
-    if not isinstance(observation_space, spaces.Box) or len(observation_space.shape) != 3:
-        raise ConfigError(f"expected a (4, S, S) observation window, got {observation_space}")
-    if not isinstance(action_space, spaces.Discrete):
-        raise ConfigError(f"expected a discrete action space, got {action_space}")

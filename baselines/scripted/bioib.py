@@ -44,8 +44,8 @@ then waits only when no move is valid. ``target_metric="geodesic"`` (beyond the 
 chapter 7 list) replaces the straight-line distance to the goal by the shortest-path distance
 from the goal's distance map, in the cost, the penalty test, the threshold and the sorted
 order, so robots stop stalling behind concave obstacles; with ``route_around_parked`` (default)
-the maps are recomputed whenever a robot parks on its goal, treating it as an obstacle, since
-in "stay" mode a parked robot is a wall that the static maps would lead the others into.
+a robot that stalls after some robot parked on its goal gets a map that treats the parked
+robots as obstacles, since in "stay" mode they are walls the static maps lead others into.
 
 Randomness is one ``numpy.random.default_rng(seed)`` stream per episode (order, ties,
 impulses): the same seed gives the same actions bit for bit. ``max_iter`` caps the
@@ -216,8 +216,13 @@ class BIOiB:
         self._goals = np.asarray(env.goals, dtype=np.int64)
         self._grid = grid
         self._static_dmaps = env.tables.distance_maps if p.target_metric == "geodesic" else None
-        self._dmaps = self._static_dmaps
+        routed = self._static_dmaps is not None and p.route_around_parked
+        # A private copy whose rows _update_maps replaces; the static maps stay untouched.
+        self._dmaps = np.array(self._static_dmaps) if routed else self._static_dmaps
         self._parked_key = None
+        self._parked_version = 0
+        self._parked_grid = grid
+        self._map_version = np.zeros(len(env.possible_agents), dtype=np.int64)
         self._agents = list(env.possible_agents)
         n = len(self._agents)
         self._first = 0 if p.allow_wait else 1  # candidates ranked: all, or without wait
@@ -240,24 +245,28 @@ class BIOiB:
 
         A parked robot never moves again ("stay" mode), so for everyone else it is a wall; the
         static maps lead robots into it and they stall there like behind a concave obstacle.
-        Recomputed only when the parked set changes; a robot cut off from its goal by parked
-        robots keeps its static map (it can do no better than wait for a gap).
+        A robot's map is recomputed only once it has stalled (stuck counter > 0) and the parked
+        set changed since its map was made: robots that keep progressing never pay for it, and
+        the cost stays bounded with 500 robots. A robot cut off from its goal by parked robots
+        keeps its static map (it can do no better than wait for a gap).
         """
         key = np.flatnonzero(parked).tobytes()
-        if key == self._parked_key:
+        if key != self._parked_key:
+            self._parked_key = key
+            self._parked_version += 1
+            self._parked_grid = self._grid.with_blocked(pos[parked]) if parked.any() else self._grid
+        need = active & (np.asarray(self._stuck) > 0) & (self._map_version < self._parked_version)
+        idx = np.flatnonzero(need)
+        if idx.size == 0:
             return
-        self._parked_key = key
-        if not parked.any():
-            self._dmaps = self._static_dmaps
+        self._map_version[idx] = self._parked_version
+        if self._parked_grid is self._grid:
+            self._dmaps[idx] = self._static_dmaps[idx]
             return
-        maps = np.array(self._static_dmaps)
-        idx = np.flatnonzero(active)
-        if idx.size:
-            grid = self._grid.with_blocked(pos[parked])
-            fresh = distance_maps(grid, self._goals[idx], dtype=np.float32)
-            ok = np.isfinite(fresh[np.arange(idx.size), pos[idx, 0], pos[idx, 1]])
-            maps[idx[ok]] = fresh[ok]
-        self._dmaps = maps
+        fresh = distance_maps(self._parked_grid, self._goals[idx], dtype=np.float32)
+        ok = np.isfinite(fresh[np.arange(idx.size), pos[idx, 0], pos[idx, 1]])
+        self._dmaps[idx[ok]] = fresh[ok]
+        self._dmaps[idx[~ok]] = self._static_dmaps[idx[~ok]]
 
     def _distances(self, cells: np.ndarray) -> np.ndarray:
         """Distance of candidate cells (N, K, 2) to each robot's goal, in the target metric.
@@ -282,7 +291,7 @@ class BIOiB:
         p = self.params
         env = self._env
         live = [a for a in self._agents if a in observations]
-        if self._iterations >= p.max_iter:
+        if self._iterations >= p.max_iter or not np.any(env.present):
             return {a: 0 for a in live}
         self._iterations += 1
         pos = np.asarray(env.positions, dtype=np.int64)

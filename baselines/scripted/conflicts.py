@@ -20,7 +20,9 @@ Following a robot that leaves its cell in the same step is allowed, as in the en
 The search is vectorized by sorting keys rather than comparing all pairs: a vertex conflict
 is a repeated ``(t, cell)`` key, a swap or crossing a repeated ``(t, before + after)`` key
 (two moves between neighbouring cells have the same midpoint only if they are the same
-edge reversed, or the two diagonals of one block), so the cost is O(N T log(N T)).
+edge, either way, or the two diagonals of one block; the same edge the same way means both
+robots stood in one cell, a vertex conflict of the row before, and is not counted again), so
+the cost is O(N T log(N T)).
 """
 
 from __future__ import annotations
@@ -181,6 +183,8 @@ def transition_conflicts(before: np.ndarray, after: np.ndarray, acting: np.ndarr
                 for y in range(x + 1, len(grp)):
                     st = int(st_m[grp[x]])
                     i, j = sorted((int(rb_m[grp[x]]), int(rb_m[grp[y]])))
+                    if np.array_equal(before[st, i], before[st, j]):
+                        continue  # the same move twice: already a vertex conflict one row earlier
                     swap = bool(np.all(after[st, i] == before[st, j]))
                     ci = (int(after[st, i, 0]), int(after[st, i, 1]))
                     cj = (int(after[st, j, 0]), int(after[st, j, 1]))

@@ -27,20 +27,22 @@ path length), freezes the robots involved and lets the others finish; executing 
 the frozen robots wait and the episode ends by truncation. Priorities: ``"index"`` (robot 0
 first, the thesis' choice) or one weight per robot (larger first, ties by index).
 
-What ``reset`` reads from the (unwrapped, already reset) environment: ``env.world.goals``
-and ``env.world.name``, ``env.tables.grid`` (the grid graph with the episode's connectivity
-and corner rule), ``env.positions`` and ``env.present`` (start cells; in ``finish`` mode
-robots that start on their goal are already gone), ``env.config.on_goal`` and
-``env.config.connectivity``. ``act`` reads only ``infos[agent]["position"]`` and
-``["refused"]``: when the environment did not do what the plan says, the controller plans
-again from the true positions (``resyncs``) instead of drifting.
+What ``reset`` reads from the (unwrapped, already reset) environment: ``env.world.goals``,
+``env.tables.grid`` (the grid graph with the episode's connectivity and corner rule, so the
+plans are moves the environment accepts), ``env.positions`` and ``env.present`` (start
+cells; in ``finish`` mode robots that start on their goal are already gone),
+``env.config.on_goal``, ``env.config.connectivity`` and ``env.possible_agents``. ``act``
+reads only ``infos[agent]["position"]`` and ``["refused"]``: when the environment did not do
+what the plan says, the controller plans again from the true positions (``resyncs``; fresh
+plans and replan budgets) instead of drifting. ``resolve(paths, grid)`` runs the controller
+on given paths, for the thesis' tables.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -76,6 +78,7 @@ class Event:
     other: int = -1
     conflict: str = ""
     cell: tuple[int, int] | None = None
+    decision: int = -1  # which resolved conflict (0, 1, ...) led to it; -1 for deadlocks
 
 
 @dataclass(frozen=True)
@@ -129,7 +132,6 @@ class _Counters:
     waits_inserted: int = 0
     conflicts_found: int = 0
     conflicts_resolved: int = 0
-    extra: dict = field(default_factory=dict)
 
 
 class PlannerController:
@@ -351,6 +353,7 @@ class PlannerController:
                     break
                 conf = min(found, key=lambda x: (min(rank[x.a], rank[x.b]), max(rank[x.a], rank[x.b]),
                                                  KINDS.index(x.kind)))
+                decision = c.conflicts_resolved
                 c.conflicts_resolved += 1
                 movers = [r for r in (conf.a, conf.b) if moving[r]]
                 yielder = max(movers, key=lambda r: rank[r])
@@ -378,15 +381,15 @@ class PlannerController:
                         progressed = True
                         replanned_now = True
                         events.append(Event(t + 1, "replan", r, conf.b if r == conf.a else conf.a,
-                                            conf.kind, cell_t))
+                                            conf.kind, cell_t, decision))
                     else:
                         c.replan_failures += 1
                         events.append(Event(t + 1, "replan-failed", r, conf.b if r == conf.a else conf.a,
-                                            conf.kind, cell_t))
+                                            conf.kind, cell_t, decision))
                 if not progressed:
                     moving[yielder] = False
                     events.append(Event(t + 1, "wait", yielder, other, conf.kind,
-                                        (int(target[yielder][0]), int(target[yielder][1]))))
+                                        (int(target[yielder][0]), int(target[yielder][1])), decision))
             waiting = want & ~moving
             c.waits_inserted += int(waiting.sum())
             new_pos = np.where(moving[:, None], target, pos)

@@ -65,15 +65,40 @@ def zone_mask(shape: tuple[int, int], cells: np.ndarray) -> np.ndarray:
     return mask
 
 
+def _locally_safe(obstacles: np.ndarray, r: int, c: int) -> bool:
+    """True if the free 4-neighbours of (r, c) stay joined through its free 8-ring.
+
+    Then blocking (r, c) cannot split the free space (every path through it has a detour
+    around it); False only means "unsure" and the caller labels the whole grid.
+    """
+    h, w = obstacles.shape
+    ring = [(-1, -1), (-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1)]
+    free = [0 <= r + dr < h and 0 <= c + dc < w and not obstacles[r + dr, c + dc] for dr, dc in ring]
+    orth = [k for k in (1, 3, 5, 7) if free[k]]
+    if len(orth) <= 1:
+        return True
+    # walk the ring: orthogonal cells are ring-adjacent to their two corner cells only
+    seen = {orth[0]}
+    stack = [orth[0]]
+    while stack:
+        k = stack.pop()
+        for j in ((k - 1) % 8, (k + 1) % 8):
+            if free[j] and j not in seen:
+                seen.add(j)
+                stack.append(j)
+    return all(k in seen for k in orth)
+
+
 def connected_fill(shape: tuple[int, int], keep_free: np.ndarray, count: int, seed: int) -> np.ndarray:
-    """Block ``count`` cells outside ``keep_free`` in random order, skipping cells that split the free space."""
+    """Block ``count`` cells outside ``keep_free`` in random order, skipping any that split the free space."""
     rng = np.random.default_rng(seed)
     obstacles = np.zeros(shape, dtype=bool)
     placed = 0
     for cell in rng.permutation(np.flatnonzero(~keep_free.ravel())):
         r, c = divmod(int(cell), shape[1])
+        safe = _locally_safe(obstacles, r, c)
         obstacles[r, c] = True
-        if connected_components(obstacles, 4).max() != 0:
+        if not safe and connected_components(obstacles, 4).max() != 0:
             obstacles[r, c] = False
             continue
         placed += 1

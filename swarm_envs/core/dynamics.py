@@ -120,6 +120,19 @@ def _joint_step(positions, actions, present, move_masks, deltas, occ, claims, mo
             positions[i, 1] += dc[i]
 
 
+@numba.njit(cache=True, nogil=True)
+def _scatter_actions(rows, values, present, n_actions, joint):
+    """``joint[rows[j]] = values[j]`` for robots on the grid; False if any value is out of range."""
+    joint[:] = 0
+    for j in range(rows.shape[0]):
+        a = values[j]
+        if a < 0 or a >= n_actions:
+            return False
+        if present[rows[j]]:
+            joint[rows[j]] = a
+    return True
+
+
 class JointStepper:
     """Applies joint actions to one episode's positions; owns the scratch buffers of the kernel."""
 
@@ -128,6 +141,13 @@ class JointStepper:
         self.deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # action table, wait included
         h, w = move_masks.shape[:2]
         self._claims = np.zeros(h * w, dtype=np.int32)
+
+    def scatter(self, rows: np.ndarray, values: np.ndarray, present: np.ndarray) -> np.ndarray | None:
+        """(N,) int64 joint action from the actions of robots ``rows``; others (and robots off the
+        grid) wait. None if a value is not an action, for the caller to report."""
+        joint = np.empty(len(present), dtype=np.int64)
+        ok = _scatter_actions(rows, values, present, len(self.deltas), joint)
+        return joint if ok else None
 
     def apply(self, positions: np.ndarray, actions: np.ndarray, present: np.ndarray,
               occupancy: np.ndarray) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Episode metrics, accumulated per step with array operations.
+"""Episode metrics, accumulated per step by one compiled pass over the robots.
 
 Definitions (all robots counted, in both ``on_goal`` modes):
 
@@ -17,7 +17,32 @@ Definitions (all robots counted, in both ``on_goal`` modes):
 
 from __future__ import annotations
 
+import numba
 import numpy as np
+
+
+@numba.njit(cache=True, nogil=True)
+def _record(steps, acted, joint, moved, move_costs, positions, goals, at_goal_before,
+            arrival, path_length, moves, waits, refusals, refused, on_goal, at_goal):
+    """One step for every robot in one pass; fills ``refused``, ``on_goal``, ``at_goal``."""
+    for i in range(acted.shape[0]):
+        on = positions[i, 0] == goals[i, 0] and positions[i, 1] == goals[i, 1]
+        here = on and acted[i]
+        on_goal[i] = on
+        at_goal[i] = here
+        ref = acted[i] and joint[i] > 0 and not moved[i]
+        refused[i] = ref
+        if moved[i]:
+            path_length[i] += move_costs[joint[i]]
+            moves[i] += 1
+        if acted[i] and joint[i] == 0 and not at_goal_before[i]:
+            waits[i] += 1
+        if ref:
+            refusals[i] += 1
+        if here and arrival[i] < 0:
+            arrival[i] = steps
+        elif acted[i] and not here:
+            arrival[i] = -1
 
 
 class EpisodeMetrics:
@@ -34,19 +59,22 @@ class EpisodeMetrics:
     def start(self, at_goal: np.ndarray) -> None:
         self.arrival[at_goal] = 0
 
-    def record(self, acted: np.ndarray, waited: np.ndarray, moved: np.ndarray, move_cost: np.ndarray,
-               refused: np.ndarray, at_goal_after: np.ndarray) -> None:
-        """One step. ``acted``: robots on the grid this step; the rest are masks over all robots."""
-        self.steps += 1
-        self.path_length += np.where(moved, move_cost, 0.0)
-        self.moves += moved
-        self.waits += waited & acted
-        self.refusals += refused
-        arrived = acted & at_goal_after & (self.arrival < 0)
-        self.arrival[arrived] = self.steps
-        left = acted & ~at_goal_after
-        self.arrival[left] = -1
+    def record(self, acted: np.ndarray, joint: np.ndarray, moved: np.ndarray, move_costs: np.ndarray,
+               positions: np.ndarray, goals: np.ndarray, at_goal_before: np.ndarray):
+        """One step, after the move. ``acted``: robots on the grid this step; ``joint``: the
+        actions (0 = wait); ``move_costs``: cost per action.
 
+        Returns ``(refused, on_goal, at_goal)``: moves the environment refused, robots whose
+        cell is their goal, and those of them that acted (both modes count these as arrived).
+        """
+        self.steps += 1
+        n = self.n
+        refused = np.empty(n, dtype=np.bool_)
+        on_goal = np.empty(n, dtype=np.bool_)
+        at_goal = np.empty(n, dtype=np.bool_)
+        _record(self.steps, acted, joint, moved, move_costs, positions, goals, at_goal_before,
+                self.arrival, self.path_length, self.moves, self.waits, self.refusals, refused, on_goal, at_goal)
+        return refused, on_goal, at_goal
     def summary(self, done: np.ndarray) -> dict:
         """``done``: robots on their goal (or finished) at the end of the episode."""
         costs = np.where(done & (self.arrival >= 0), self.arrival, self.steps)

@@ -23,13 +23,40 @@ import math
 import numba
 import numpy as np
 
-from swarm_envs.planning.heap import heap_grow, heap_new, heap_pop, heap_push
+from swarm_envs.planning.heap import heap_new, heap_pop, heap_push
 
 SQRT2 = math.sqrt(2.0)
 SQRT2_M1 = SQRT2 - 1.0
 
 # heuristic codes (see search.HEURISTICS)
 H_ZERO, H_OCTILE, H_EUCLIDEAN, H_MANHATTAN, H_CHEBYSHEV = 0, 1, 2, 3, 4
+
+
+# Array set-up as plain loops: np.full, np.zeros and slice assignment each pull numpy's generic
+# implementations into the compilation and cost seconds of cold compile time; a loop costs
+# nothing to compile and runs as fast.
+@numba.njit(cache=True)
+def _floats(n, value):
+    out = np.empty(n, dtype=np.float64)
+    for i in range(n):
+        out[i] = value
+    return out
+
+
+@numba.njit(cache=True)
+def _bytes(n):
+    out = np.empty(n, dtype=np.uint8)
+    for i in range(n):
+        out[i] = 0
+    return out
+
+
+@numba.njit(cache=True)
+def _ints(n, value):
+    out = np.empty(n, dtype=np.int32)
+    for i in range(n):
+        out[i] = value
+    return out
 
 
 @numba.njit(cache=True)
@@ -92,17 +119,17 @@ def reconstruct(parent, end, width):
 # ---------------------------------------------------------------------------------------
 @numba.njit(cache=True)
 def astar_heap(masks, dflat, costs, width, start, goal, hcode, a):
-    """Binary-heap A* with priority f = 2((1-a) g + a h) (thesis eq. 3.9), ties by (h, insertion).
+    """Binary-heap A* with priority f = 2((1-a) g + a h) (thesis eq. 3.9), ties by (h, cell index).
 
     Returns ``(found, path, cost, expanded, generated)``. A closed node is never reopened
     (thesis Algorithm 4, line 11). ``hcode = 0`` (h = 0) with ``a = 0.5`` is Dijkstra.
     """
     n = masks.shape[0]
     nk = masks.shape[1]
-    g = np.full(n, np.inf)
-    state = np.zeros(n, dtype=np.uint8)  # 0 unseen, 1 open, 2 closed
+    g = _floats(n, np.inf)
+    state = _bytes(n)  # 0 unseen, 1 open, 2 closed
     parent = np.empty(n, dtype=np.int32)
-    key, tie, seq, node = heap_new(1024)  # grows by doubling
+    heap = heap_new(1024)  # grows by doubling
     gr = goal // width
     gc = goal - gr * width
     wg = 1.0 - a
@@ -111,13 +138,12 @@ def astar_heap(masks, dflat, costs, width, start, goal, hcode, a):
     parent[start] = -1
     state[start] = 1
     h0 = heuristic(hcode, start // width, start - (start // width) * width, gr, gc)
-    size = heap_push(key, tie, seq, node, 0, 2.0 * (wg * 0.0 + a * h0), h0, 0, start)
-    counter = 1
+    heap, size = heap_push(heap, 0, 2.0 * (wg * 0.0 + a * h0), h0, start)
     generated = 1
     expanded = 0
     found = False
     while size > 0:
-        u, size = heap_pop(key, tie, seq, node, size)
+        u, size = heap_pop(heap, size)
         if state[u] == 2:
             continue
         state[u] = 2
@@ -144,10 +170,7 @@ def astar_heap(masks, dflat, costs, width, start, goal, hcode, a):
                     continue
                 vr = v // width
                 hv = heuristic(hcode, vr, v - vr * width, gr, gc)
-                if size == key.shape[0]:
-                    key, tie, seq, node = heap_grow(key, tie, seq, node)
-                size = heap_push(key, tie, seq, node, size, 2.0 * (wg * ng + a * hv), hv, counter, v)
-                counter += 1
+                heap, size = heap_push(heap, size, 2.0 * (wg * ng + a * hv), hv, v)
     if not found:
         return False, np.empty((0, 2), dtype=np.int64), np.inf, expanded, generated
     path = reconstruct(parent, goal, width)
@@ -158,9 +181,9 @@ def astar_heap(masks, dflat, costs, width, start, goal, hcode, a):
 # bidirectional A*
 # ---------------------------------------------------------------------------------------
 @numba.njit(cache=True)
-def _clean_top(key, tie, seq, node, size, state):
-    while size > 0 and state[node[0]] == 2:
-        _, size = heap_pop(key, tie, seq, node, size)
+def _clean_top(heap, size, state):
+    while size > 0 and state[int(heap[0, 2])] == 2:
+        _, size = heap_pop(heap, size)
     return size
 
 
@@ -175,19 +198,18 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
     ``max(min_f_forward, min_f_backward) >= mu``: with a consistent heuristic every closed
     node has its exact g, so a path cheaper than ``mu`` would leave an open node on that
     side with f <= its cost < mu, contradicting the minimum. Ties inside one heap:
-    (f, h, insertion).
+    (f, h, cell index).
     """
     n = masks.shape[0]
     nk = masks.shape[1]
-    gf = np.full(n, np.inf)
-    gb = np.full(n, np.inf)
-    sf = np.zeros(n, dtype=np.uint8)
-    sb = np.zeros(n, dtype=np.uint8)
+    gf = _floats(n, np.inf)
+    gb = _floats(n, np.inf)
+    sf = _bytes(n)
+    sb = _bytes(n)
     pf = np.empty(n, dtype=np.int32)
     pb = np.empty(n, dtype=np.int32)
-    cap = 1024  # grows by doubling
-    fk, ft, fs, fn = heap_new(cap)
-    bk, bt, bs, bn = heap_new(cap)
+    fheap = heap_new(1024)  # both grow by doubling
+    bheap = heap_new(1024)
     sr = start // width
     sc = start - sr * width
     tr = goal // width
@@ -199,9 +221,8 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
     pb[goal] = -1
     sb[goal] = 1
     h = heuristic(hcode, sr, sc, tr, tc)
-    fsize = heap_push(fk, ft, fs, fn, 0, h, h, 0, start)
-    bsize = heap_push(bk, bt, bs, bn, 0, h, h, 1, goal)
-    counter = 2
+    fheap, fsize = heap_push(fheap, 0, h, h, start)
+    bheap, bsize = heap_push(bheap, 0, h, h, goal)
     expanded = 0
     mu = np.inf
     meet = -1
@@ -210,18 +231,18 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
         mu = 0.0
         meet = start
     while True:
-        fsize = _clean_top(fk, ft, fs, fn, fsize, sf)
-        bsize = _clean_top(bk, bt, bs, bn, bsize, sb)
-        top_f = fk[0] if fsize > 0 else np.inf
-        top_b = bk[0] if bsize > 0 else np.inf
+        fsize = _clean_top(fheap, fsize, sf)
+        bsize = _clean_top(bheap, bsize, sb)
+        top_f = fheap[0, 0] if fsize > 0 else np.inf
+        top_b = bheap[0, 0] if bsize > 0 else np.inf
         if top_f >= mu or top_b >= mu:
             break
         forward = top_f <= top_b
         if forward:
-            u, fsize = heap_pop(fk, ft, fs, fn, fsize)
+            u, fsize = heap_pop(fheap, fsize)
             sf[u] = 2
         else:
-            u, bsize = heap_pop(bk, bt, bs, bn, bsize)
+            u, bsize = heap_pop(bheap, bsize)
             sb[u] = 2
         expanded += 1
         gu = gf[u] if forward else gb[u]
@@ -242,10 +263,7 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
                     pf[v] = u
                     sf[v] = 1
                     hv = heuristic(hcode, vr, vc, tr, tc)
-                    if fsize == fk.shape[0]:
-                        fk, ft, fs, fn = heap_grow(fk, ft, fs, fn)
-                    fsize = heap_push(fk, ft, fs, fn, fsize, ng + hv, hv, counter, v)
-                    counter += 1
+                    fheap, fsize = heap_push(fheap, fsize, ng + hv, hv, v)
                 if gb[v] < np.inf and gf[v] + gb[v] < mu:
                     mu = gf[v] + gb[v]
                     meet = v
@@ -259,10 +277,7 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
                     pb[v] = u
                     sb[v] = 1
                     hv = heuristic(hcode, vr, vc, sr, sc)
-                    if bsize == bk.shape[0]:
-                        bk, bt, bs, bn = heap_grow(bk, bt, bs, bn)
-                    bsize = heap_push(bk, bt, bs, bn, bsize, ng + hv, hv, counter, v)
-                    counter += 1
+                    bheap, bsize = heap_push(bheap, bsize, ng + hv, hv, v)
                 if gf[v] < np.inf and gf[v] + gb[v] < mu:
                     mu = gf[v] + gb[v]
                     meet = v
@@ -271,7 +286,9 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
     head = reconstruct(pf, meet, width)  # start .. meet
     tail_len = _chain_length(pb, meet) - 1  # meet excluded
     path = np.empty((head.shape[0] + tail_len, 2), dtype=np.int64)
-    path[: head.shape[0]] = head
+    for i in range(head.shape[0]):
+        path[i, 0] = head[i, 0]
+        path[i, 1] = head[i, 1]
     v = pb[meet]
     i = head.shape[0]
     while v >= 0:
@@ -291,9 +308,9 @@ def dijkstra_array(masks, dflat, costs, width, start, goal):
     """Thesis Algorithms 1-3: ``min_unvisited`` scans every cell in row-major order (first strict minimum)."""
     n = masks.shape[0]
     nk = masks.shape[1]
-    dist = np.full(n, np.inf)
-    visited = np.zeros(n, dtype=np.bool_)
-    previous = np.full(n, -1, dtype=np.int32)
+    dist = _floats(n, np.inf)
+    visited = _bytes(n)
+    previous = _ints(n, -1)
     dist[start] = 0.0
     generated = 1
     expanded = 0
@@ -312,7 +329,7 @@ def dijkstra_array(masks, dflat, costs, width, start, goal):
         if current == goal:
             found = True
             break
-        visited[current] = True
+        visited[current] = 1
         for k in range(nk):  # Algorithm 2, get_neighbors (moves the graph allows)
             if not masks[current, k]:
                 continue
@@ -335,16 +352,16 @@ def astar_array(masks, dflat, costs, width, start, goal, hcode, a):
     first strict minimum of f = 2((1-a) g + a h)) for the open node to expand."""
     n = masks.shape[0]
     nk = masks.shape[1]
-    g = np.full(n, np.inf)
-    f = np.full(n, np.inf)
-    in_open = np.zeros(n, dtype=np.bool_)
-    closed = np.zeros(n, dtype=np.bool_)
-    came_from = np.full(n, -1, dtype=np.int32)
+    g = _floats(n, np.inf)
+    f = _floats(n, np.inf)
+    in_open = _bytes(n)
+    closed = _bytes(n)
+    came_from = _ints(n, -1)
     gr = goal // width
     gc = goal - gr * width
     g[start] = 0.0
     f[start] = 2.0 * ((1.0 - a) * 0.0 + a * heuristic(hcode, start // width, start % width, gr, gc))
-    in_open[start] = True
+    in_open[start] = 1
     generated = 1
     expanded = 0
     found = False
@@ -361,8 +378,8 @@ def astar_array(masks, dflat, costs, width, start, goal, hcode, a):
         if current == goal:
             found = True
             break
-        in_open[current] = False
-        closed[current] = True
+        in_open[current] = 0
+        closed[current] = 1
         for k in range(nk):
             if not masks[current, k]:
                 continue
@@ -371,7 +388,7 @@ def astar_array(masks, dflat, costs, width, start, goal, hcode, a):
                 continue
             tentative = g[current] + costs[k]
             if not in_open[v]:
-                in_open[v] = True
+                in_open[v] = 1
                 generated += 1
             elif tentative >= g[v]:
                 continue
@@ -401,7 +418,8 @@ def distance_fill(masks, dflat, costs, goal, dist, qn1, qk1, qn2, qk2):
     the diagonal queue stays empty and this is breadth-first search.
     """
     nk = masks.shape[1]
-    dist[:] = np.inf
+    for v in range(dist.shape[0]):
+        dist[v] = np.inf
     dist[goal] = 0.0
     h1 = 0
     t1 = 1

@@ -1,10 +1,14 @@
 """A numba binary min-heap with lazy deletion, for the heap variants of the searches.
 
-The heap is four parallel arrays (structure of arrays) so that a sift touches contiguous
-memory: ``key`` (the priority), ``tie`` (the first tie-breaker), ``seq`` (a unique insertion
-counter, the last tie-breaker) and ``node`` (a flat cell index, ``row * W + col``). Entries
-are ordered lexicographically by ``(key, tie, seq)``; because ``seq`` is unique the order is
-total and every pop is deterministic.
+The heap is one ``(capacity, 3)`` float64 array, a row per entry: ``(key, tie, node)``. One
+row is 24 contiguous bytes, so a sift step touches one cache line instead of one per field
+(a structure of arrays measured about 1.5x slower on 1024 x 1024 grids). ``node`` is a flat
+cell index ``row * W + col``, exact in a float64 for any grid that fits in memory.
+
+Entries are ordered lexicographically by ``(key, tie, node)``. Among the live entries this
+order is total: a node is pushed again only when its key strictly decreases, so two entries
+with equal ``(key, tie)`` are different nodes, and every pop is deterministic. The last
+tie-breaker is the cell's row-major index, the same order in which the array variants scan.
 
 Lazy deletion: a decrease of a node's priority pushes a new entry and leaves the old one in
 place; the search skips entries whose node is already closed when they surface. Capacity
@@ -19,87 +23,68 @@ import numpy as np
 
 @numba.njit(cache=True)
 def heap_new(capacity):
-    capacity = max(capacity, 16)
-    return (
-        np.empty(capacity, dtype=np.float64),
-        np.empty(capacity, dtype=np.float64),
-        np.empty(capacity, dtype=np.int64),
-        np.empty(capacity, dtype=np.int32),
-    )
+    return np.empty((max(capacity, 16), 3), dtype=np.float64)
 
 
 @numba.njit(cache=True)
-def heap_grow(key, tie, seq, node):
-    n = key.shape[0]
-    k2 = np.empty(2 * n, dtype=np.float64)
-    t2 = np.empty(2 * n, dtype=np.float64)
-    s2 = np.empty(2 * n, dtype=np.int64)
-    n2 = np.empty(2 * n, dtype=np.int32)
-    k2[:n] = key
-    t2[:n] = tie
-    s2[:n] = seq
-    n2[:n] = node
-    return k2, t2, s2, n2
+def _less(heap, i, k, t, v):
+    """Whether row ``i`` orders before the entry ``(k, t, v)``."""
+    if heap[i, 0] != k:
+        return heap[i, 0] < k
+    if heap[i, 1] != t:
+        return heap[i, 1] < t
+    return heap[i, 2] < v
 
 
 @numba.njit(cache=True)
-def _less(k1, t1, s1, k2, t2, s2):
-    if k1 != k2:
-        return k1 < k2
-    if t1 != t2:
-        return t1 < t2
-    return s1 < s2
-
-
-@numba.njit(cache=True)
-def heap_push(key, tie, seq, node, size, k, t, s, v):
-    """Insert ``(k, t, s, v)`` into a heap of ``size`` entries (capacity must allow one more)."""
+def heap_push(heap, size, k, t, v):
+    """Insert ``(k, t, v)``; returns ``(heap, size + 1)``, the heap reallocated when it was full."""
+    if size == heap.shape[0]:
+        bigger = np.empty((2 * size, 3), dtype=np.float64)
+        for i in range(size):  # a plain loop: slice assignment costs seconds of compile time
+            bigger[i, 0] = heap[i, 0]
+            bigger[i, 1] = heap[i, 1]
+            bigger[i, 2] = heap[i, 2]
+        heap = bigger
     i = size
     while i > 0:
         parent = (i - 1) >> 1
-        if _less(k, t, s, key[parent], tie[parent], seq[parent]):
-            key[i] = key[parent]
-            tie[i] = tie[parent]
-            seq[i] = seq[parent]
-            node[i] = node[parent]
-            i = parent
-        else:
+        if _less(heap, parent, k, t, v):
             break
-    key[i] = k
-    tie[i] = t
-    seq[i] = s
-    node[i] = v
-    return size + 1
+        heap[i, 0] = heap[parent, 0]
+        heap[i, 1] = heap[parent, 1]
+        heap[i, 2] = heap[parent, 2]
+        i = parent
+    heap[i, 0] = k
+    heap[i, 1] = t
+    heap[i, 2] = v
+    return heap, size + 1
 
 
 @numba.njit(cache=True)
-def heap_pop(key, tie, seq, node, size):
-    """Remove the root; returns ``(node, new_size)``. The caller reads ``key[0]`` first if it needs it."""
-    top = node[0]
+def heap_pop(heap, size):
+    """Remove the root; returns ``(node, new_size)``. The caller reads ``heap[0, 0]`` first if it needs it."""
+    top = int(heap[0, 2])
     size -= 1
     if size > 0:
-        k = key[size]
-        t = tie[size]
-        s = seq[size]
-        v = node[size]
+        k = heap[size, 0]
+        t = heap[size, 1]
+        v = heap[size, 2]
         i = 0
         while True:
             child = 2 * i + 1
             if child >= size:
                 break
             right = child + 1
-            if right < size and _less(key[right], tie[right], seq[right], key[child], tie[child], seq[child]):
+            if right < size and _less(heap, right, heap[child, 0], heap[child, 1], heap[child, 2]):
                 child = right
-            if _less(key[child], tie[child], seq[child], k, t, s):
-                key[i] = key[child]
-                tie[i] = tie[child]
-                seq[i] = seq[child]
-                node[i] = node[child]
-                i = child
-            else:
+            if not _less(heap, child, k, t, v):
                 break
-        key[i] = k
-        tie[i] = t
-        seq[i] = s
-        node[i] = v
+            heap[i, 0] = heap[child, 0]
+            heap[i, 1] = heap[child, 1]
+            heap[i, 2] = heap[child, 2]
+            i = child
+        heap[i, 0] = k
+        heap[i, 1] = t
+        heap[i, 2] = v
     return top, size

@@ -15,13 +15,16 @@ thesis' full scan for the minimum and are O(V^2) on purpose.
 
 Tie rules (deterministic; the same inputs always give the same path):
 
-* heap A*: entries ordered by ``(f, h, insertion counter)`` — among equal f the node nearer
-  the goal by the heuristic first, then the earlier pushed. Neighbours are pushed in
-  action-table order (N, NE, E, SE, S, SW, W, NW; 4-connected: N, E, S, W).
-* heap Dijkstra: the same kernel with h = 0, i.e. ``(g, insertion counter)``.
+* heap A*: entries ordered by ``(f, h, cell index)`` — among equal f the node nearer the
+  goal by the heuristic first (the deeper one: for a = 0.5 a smaller h is a larger g), then
+  the smaller row-major index ``row * W + col``.
+* every variant relaxes a node's neighbours in action-table order (N, NE, E, SE, S, SW, W,
+  NW; 4-connected: N, E, S, W), and a node keeps the first parent that gives it its lowest
+  g: an equal g found later is no improvement.
+* heap Dijkstra: the same kernel with h = 0, i.e. ``(g, cell index)``.
 * array variants: the scan runs over all cells in row-major order and keeps the first
   strict minimum (thesis Algorithm 1, ``dist < minDist``).
-* bidirectional: ``(f, h, insertion counter)`` inside each front; the front with the
+* bidirectional: ``(f, h, cell index)`` inside each front; the front with the
   smaller minimum f expands next, the forward front on ties.
 
 Every search stops when the goal is popped (selected), not when it is first generated.
@@ -134,7 +137,7 @@ def dijkstra(grid, start, goal, queue: str = "heap") -> SearchResult:
     """Shortest path by Dijkstra's algorithm; stops when the goal is popped.
 
     ``queue="heap"``: a numba binary heap with lazy deletion, O((V + E) log V); ties by
-    ``(g, insertion counter)``. ``queue="array"``: the thesis' Algorithms 1-3 — every
+    ``(g, cell index)``. ``queue="array"``: the thesis' Algorithms 1-3 — every
     iteration scans all cells for the unvisited one with the smallest distance (row-major
     order, first strict minimum), O(V^2) and slow on purpose: use it for small grids and for
     reproducing the thesis, not for planning.
@@ -164,7 +167,7 @@ def astar(grid, start, goal, queue: str = "heap", heuristic: str = "octile", a: 
     ``"chebyshev"``. All four are consistent where admissible. In 4-connectivity
     ``"manhattan"`` is the tight choice; ``"octile"`` stays admissible but expands more.
 
-    ``queue="heap"``: numba binary heap, ties by ``(f, h, insertion counter)``.
+    ``queue="heap"``: numba binary heap, ties by ``(f, h, cell index)``.
     ``queue="array"``: the open set is an array over all cells scanned in full (row-major,
     first strict minimum of f) every iteration — the thesis' section 3.2.2.1, O(V^2), slow
     on purpose.
@@ -195,7 +198,7 @@ def bidirectional_astar(grid, start, goal, heuristic: str = "octile") -> SearchR
     ``max(min_f_forward, min_f_backward) >= mu``: with a consistent heuristic each closed node
     carries its exact g, so any path cheaper than ``mu`` would keep an open node of that front
     with ``f <= cost < mu``, contradicting the minimum. The result is optimal; ``expanded``
-    and ``generated`` count both fronts. Ties inside a front: ``(f, h, insertion counter)``.
+    and ``generated`` count both fronts. Ties inside a front: ``(f, h, cell index)``.
     """
     grid = as_grid(grid)
     code = _heuristic_code(heuristic)

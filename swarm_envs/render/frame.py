@@ -88,6 +88,31 @@ def _rgb_surface(width: int, height: int) -> pygame.Surface:
     return pygame.Surface((width, height), 0, 24, _RGB_MASKS)
 
 
+def _line_stamps(cs: int) -> list[np.ndarray | None]:
+    """Per move direction (index (d_row + 1) * 3 + d_col + 1), the pixels of a trail segment.
+
+    Each is an (P, 2) int array of (row, col) offsets from the top-left corner of the start cell:
+    a line of ``TRAIL_WIDTH * cs`` pixels (at least 2) from the start cell's centre to the centre of
+    the neighbour in that direction. Index 4 (no move) is None.
+    """
+    width = max(int(round(TRAIL_WIDTH * cs)), 2)
+    brush = np.arange(width) - (width - 1) // 2
+    t = np.linspace(0.0, 1.0, 2 * cs + 1)
+    centre = (cs - 1) / 2
+    stamps: list[np.ndarray | None] = []
+    for d_row in (-1, 0, 1):
+        for d_col in (-1, 0, 1):
+            if d_row == d_col == 0:
+                stamps.append(None)
+                continue
+            rows = np.rint(centre + t * d_row * cs).astype(np.intp)
+            cols = np.rint(centre + t * d_col * cs).astype(np.intp)
+            pixels = np.stack(np.broadcast_arrays(rows[:, None, None] + brush[None, :, None],
+                                                  cols[:, None, None] + brush[None, None, :]), axis=-1)
+            stamps.append(np.unique(pixels.reshape(-1, 2), axis=0))
+    return stamps
+
+
 def _disc(cs: int, radius: float) -> np.ndarray:
     """(cs, cs) bool: pixels whose centre lies within ``radius`` of the cell centre."""
     d = np.arange(cs) + 0.5 - cs / 2
@@ -136,19 +161,24 @@ class FrameRenderer:
         cells[starts[:, 0], starts[:, 1]] = START
         cells[self.goals[:, 0], self.goals[:, 1]] = GOAL
         self._cell_colours = cells
+        self._marker = np.zeros(self.height * self.width, dtype=bool)  # start and goal cells
+        self._marker[starts[:, 0] * self.width + starts[:, 1]] = True
+        self._marker[self.goals[:, 0] * self.width + self.goals[:, 1]] = True
+        self._dy = np.arange(cs)[None, :, None]  # pixel offsets of one cell block
+        self._dx = np.arange(cs)[None, None, :]
         self._per_cell = cs < GRID_MIN_CELL
         self._surface = _rgb_surface(self.width * cs, self.height * cs)
         if self._per_cell:
             self._cell_surface = _rgb_surface(self.width, self.height)
         else:
-            self._background = self._upscale(cells, GOAL, owners=True)
-            self._background_reached = self._upscale(cells, GOAL_REACHED, owners=False)
             self._background_surface = _rgb_surface(self.width * cs, self.height * cs)
-            pygame.surfarray.blit_array(self._background_surface, self._background.swapaxes(0, 1))
+            picture = self._picture(cells, owners=True)
+            pygame.surfarray.blit_array(self._background_surface, picture.swapaxes(0, 1))
+            reached = cells.copy()
+            reached[self.goals[:, 0], self.goals[:, 1]] = GOAL_REACHED
+            self._reached_blocks = self._picture(reached, owners=False)[self._blocks(self.goals)]
 
-        # Pixel offsets of one cell block, and the robot shapes used on small cells.
-        self._dy = np.arange(cs)[None, :, None]
-        self._dx = np.arange(cs)[None, None, :]
+        # Robot shapes used on small cells.
         # Up to 4 px a robot fills its cell (a cut-off disc reads as a "+"), above that a disc.
         self._robot_fills_cell = cs <= 4
         self._robot_mask = np.ones((cs, cs), dtype=bool) if self._robot_fills_cell else _disc(cs, 0.45 * cs)
@@ -156,14 +186,13 @@ class FrameRenderer:
         if not inner.any():  # 2 px cells: a checkerboard of robot colour and ring green
             inner = (np.arange(cs)[:, None] + np.arange(cs)[None, :]) % 2 == 0
         self._robot_on_goal_mask = inner
-        # Trail lines: sample points along a centre-to-centre segment and a square brush around each.
-        self._line_t = np.linspace(0.0, 1.0, cs + 1, dtype=np.float32)
-        width = max(int(round(TRAIL_WIDTH * cs)), 2)
-        self._brush = np.arange(width) - (width - 1) // 2
+        self._line_stamps = _line_stamps(cs) if cs >= LINE_MIN_CELL else None
+        self._colour_tuples = ([tuple(c) for c in self.palette.tolist()],
+                               [tuple(int(v * 0.55) for v in c) for c in self.palette.tolist()])  # fill, rim
         # Newest-wins buffers for overlapping trails: per pixel for lines, per cell for whole cells.
         lines = cs >= LINE_MIN_CELL
         self._zbuffer = np.empty((self.height * cs * self.width * cs) if lines else self.height * self.width,
-                                 dtype=np.int64)
+                                 dtype=np.int32)
 
     # -- public ------------------------------------------------------------------------------------
     @property
@@ -209,7 +238,7 @@ class FrameRenderer:
         try:
             if not self._per_cell:
                 rows, cols = self._blocks(self.goals[~active])
-                pixels[rows, cols] = self._background_reached[rows, cols]
+                pixels[rows, cols] = self._reached_blocks[~active]
             if lines:
                 self._paint_trail_lines(pixels, positions, robots, trail)
             if self._per_cell:
@@ -237,23 +266,22 @@ class FrameRenderer:
             cell = tuple(int(v) for v in cells[np.flatnonzero(bad)[0]])
             raise ValueError(f"{name}: cell {cell} is outside the {self.height}x{self.width} grid")
 
-    def _upscale(self, cells: np.ndarray, goal_colour: tuple[int, int, int], owners: bool) -> np.ndarray:
-        cells = cells.copy()
-        cells[self.goals[:, 0], self.goals[:, 1]] = goal_colour
+    def _picture(self, cells: np.ndarray, owners: bool) -> np.ndarray:
+        """The full-size static picture from ``cells`` (H, W, 3): grid lines and, if asked, goal owners."""
         cs = self.cell_size
+        shaded = (cells * GRID_SHADE).astype(np.uint8)
         image = np.repeat(np.repeat(cells, cs, axis=0), cs, axis=1)
-        if cs >= GRID_MIN_CELL:
-            line = np.zeros(image.shape[:2], dtype=bool)
-            line[::cs, :] = line[-1, :] = True
-            line[:, ::cs] = line[:, -1] = True
-            image[line] = (image[line] * GRID_SHADE).astype(np.uint8)
-            if owners and self.n_robots:
-                side = max(int(round(GOAL_OWNER * cs)), 2)
-                offset = (cs - side) // 2
-                d = np.arange(side)
-                rows = (self.goals[:, 0] * cs + offset)[:, None, None] + d[None, :, None]
-                cols = (self.goals[:, 1] * cs + offset)[:, None, None] + d[None, None, :]
-                image[rows, cols] = self.palette[:, None, None, :]
+        image[::cs, :] = np.repeat(shaded, cs, axis=1)  # grid lines: each cell's top row and left column ...
+        image[:, ::cs] = np.repeat(shaded, cs, axis=0)
+        image[-1, :] = np.repeat(shaded[-1], cs, axis=0)  # ... and the far edges of the frame
+        image[:, -1] = np.repeat(shaded[:, -1], cs, axis=0)
+        if owners and self.n_robots:
+            side = max(int(round(GOAL_OWNER * cs)), 2)
+            offset = (cs - side) // 2
+            d = np.arange(side)
+            rows = (self.goals[:, 0] * cs + offset)[:, None, None] + d[None, :, None]
+            cols = (self.goals[:, 1] * cs + offset)[:, None, None] + d[None, None, :]
+            image[rows, cols] = self.palette[:, None, None, :]
         return image
 
     def _blocks(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -265,7 +293,11 @@ class FrameRenderer:
 
     def _paint_trail_cells(self, cells: np.ndarray, positions: np.ndarray, robots: np.ndarray,
                            trail: np.ndarray) -> None:
-        """Small cells, on the (H, W, 3) cell picture: each cell a robot stood on, blended by age."""
+        """Small cells, on the (H, W, 3) cell picture: each cell a robot stood on, blended by age.
+
+        Start and goal cells are left as they are: at a few pixels a cell, a tinted marker would no
+        longer read as blue or green, and the markers are what one finds one's way by.
+        """
         k = len(trail)
         if k == 0 or len(robots) == 0:
             return
@@ -279,7 +311,7 @@ class FrameRenderer:
         newest[flat] = -1
         np.maximum.at(newest, flat, order)
         newest[positions[robots, 0] * self.width + positions[robots, 1]] = -1
-        keep = np.flatnonzero(newest[flat] == order)
+        keep = np.flatnonzero((newest[flat] == order) & ~self._marker[flat])
         if len(keep) == 0:
             return
         alpha = _fade(k - steps[keep], self.trail_length, TRAIL_CELL_NEWEST, TRAIL_CELL_OLDEST)[:, None]
@@ -307,20 +339,19 @@ class FrameRenderer:
         if len(seg) == 0:
             return
         cs = self.cell_size
-        centre = (cs - 1) / 2
-        a = (start[seg, who] * cs + centre).astype(np.float32)
-        b = (end[seg, who] * cs + centre).astype(np.float32)
-        points = np.rint(a[:, None, :] + self._line_t[None, :, None] * (b - a)[:, None, :]).astype(np.intp)
-        rows = points[:, :, 0, None, None] + self._brush[None, None, :, None]
-        cols = points[:, :, 1, None, None] + self._brush[None, None, None, :]
-        rows, cols = np.broadcast_arrays(rows, cols)
-        owner = np.broadcast_to(np.arange(len(seg))[:, None, None, None], rows.shape)
-        height, width, _ = pixels.shape
-        inside = (rows >= 0) & (rows < height) & (cols >= 0) & (cols < width)
-        rows, cols, owner = rows[inside], cols[inside], owner[inside]
+        direction = (end[seg, who] - start[seg, who] + 1) @ np.array([3, 1])  # 0..8, 4 would be a wait
+        base = start[seg, who] * cs
+        parts = []
+        for d in np.unique(direction):
+            members = np.flatnonzero(direction == d)
+            stamp = self._line_stamps[d]  # (P, 2) pixel offsets from the start cell's corner
+            rows = base[members, 0, None] + stamp[None, :, 0]
+            cols = base[members, 1, None] + stamp[None, :, 1]
+            parts.append((rows.ravel(), cols.ravel(), np.repeat(members, len(stamp))))
+        rows, cols, owner = (np.concatenate(x) for x in zip(*parts, strict=True))
         # Priority: newer segment first, then lower robot index; unique per segment.
-        priority = seg.astype(np.int64) * self.n_robots + (self.n_robots - 1 - robots[who])
-        flat = rows * width + cols
+        priority = (seg * self.n_robots + (self.n_robots - 1 - robots[who])).astype(np.int32)
+        flat = rows * pixels.shape[1] + cols
         zbuffer = self._zbuffer
         zbuffer[flat] = -1
         np.maximum.at(zbuffer, flat, priority[owner])
@@ -362,16 +393,14 @@ class FrameRenderer:
         docked = max(int(round(ROBOT_ON_GOAL_RADIUS * cs)), 1)
         ring_radius = max(cs // 2 - 1, 1)  # inside the grid lines
         ring_width = max(cs // 8, 1)
-        half = cs // 2
-        at_goal = np.all(positions == self.goals, axis=1)
-        for i in robots:
-            row, col = positions[i]
-            x, y = int(col) * cs + half, int(row) * cs + half
-            colour = tuple(int(v) for v in self.palette[i])
-            rim = tuple(int(v * 0.55) for v in colour)
+        centres = positions[robots, ::-1] * cs + cs // 2  # (x, y) pixels
+        at_goal = np.all(positions[robots] == self.goals[robots], axis=1)
+        colours, rims = self._colour_tuples
+        ring, filled, outline = pygame.draw.circle, pygame.gfxdraw.filled_circle, pygame.gfxdraw.aacircle
+        for i, (x, y), on_goal in zip(robots.tolist(), centres.tolist(), at_goal.tolist(), strict=True):
             r = radius
-            if at_goal[i]:
-                pygame.draw.circle(surface, GOAL_RING, (x, y), ring_radius, ring_width)
+            if on_goal:
+                ring(surface, GOAL_RING, (x, y), ring_radius, ring_width)
                 r = docked
-            pygame.gfxdraw.filled_circle(surface, x, y, r, colour)
-            pygame.gfxdraw.aacircle(surface, x, y, r, rim)
+            filled(surface, x, y, r, colours[i])
+            outline(surface, x, y, r, rims[i])

@@ -18,9 +18,13 @@ Three kinds, told apart by exactly one of the fields ``map``, ``generator``, ``m
     movingai: {map: random-32-32-10.map, scen: random-32-32-10-random-1.scen, n_robots: 8}
 
 MovingAI paths are relative to the YAML file. Files are read with ``yaml.safe_load``.
-Every problem -- unreadable file, YAML syntax, unknown or missing field, wrong type, a
-world that fails validation -- is a WorldError naming the file, the field and, where known,
-the line; nothing else escapes these loaders.
+Every problem -- unreadable file, YAML syntax, a field given twice, unknown or missing
+field, wrong type, a world that fails validation -- is a WorldError naming the file, the
+field and, where known, the line; nothing else escapes these loaders. Map and MovingAI
+files must also let every robot reach its goal 4-connected (the same components as
+8-connected without corner cutting, the environment's default), because a world file is
+meant to be solvable wherever it is used; build a ``World`` in code for a world that is
+only solvable with corner cutting.
 
 Seeds: ``load_source`` / ``parse_source`` return a World for a map, a MovingAI instance or a
 generator file with a ``seed``, and a WorldSpec for a generator file without one.
@@ -285,7 +289,28 @@ def _read(path: str | os.PathLike) -> tuple[Any, _Marks, str]:
         context = getattr(exc, "context", None)
         raise WorldError(f"{source}: {where}invalid YAML: {problem}"
                          + (f" ({context})" if context else "")) from None
+    _check_duplicates(node, source)
     return data, _Marks(node, text), source
+
+
+def _check_duplicates(node: yaml.Node | None, source: str) -> None:
+    """safe_load keeps the last of two equal keys silently; a world file saying ``map`` twice
+    is a mistake, so name both lines."""
+    stack = [node] if node is not None else []
+    while stack:
+        current = stack.pop()
+        if isinstance(current, yaml.MappingNode):
+            seen: dict[Any, int] = {}
+            for key, value in current.value:
+                if isinstance(key, yaml.ScalarNode):
+                    line = key.start_mark.line + 1
+                    if key.value in seen:
+                        raise WorldError(f"{source}: line {line}: field {key.value!r} given twice (first at "
+                                         f"line {seen[key.value]})")
+                    seen[key.value] = line
+                stack.append(value)
+        elif isinstance(current, yaml.SequenceNode):
+            stack.extend(current.value)
 
 
 def _parse_file(path: str | os.PathLike) -> tuple[_Parser, World | WorldSpec, int | None]:

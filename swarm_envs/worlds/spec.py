@@ -102,6 +102,10 @@ class WorldSpec:
     name: str = ""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.params, Mapping):
+            raise WorldError(f"spec parameters must be a mapping of name to value, got {self.params!r}")
+        if not isinstance(self.name, str):
+            raise WorldError(f"spec name must be a string, got {self.name!r}")
         params = normalize_params(self.generator, dict(self.params))
         object.__setattr__(self, "params", MappingProxyType(params))
         if not self.name:
@@ -145,6 +149,10 @@ class WorldSpec:
 
     def __hash__(self) -> int:
         return hash(self._key())
+
+    def __reduce__(self):
+        # mappingproxy does not pickle; subprocess vector envs pickle their env's config
+        return (WorldSpec, (self.generator, dict(self.params), self.name))
 
     def __repr__(self) -> str:
         return f"WorldSpec({self.to_string()!r}, name={self.name!r})"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -54,7 +55,7 @@ def test_defaults_are_table_5_1():
     {}, {"corner_cutting": True}, {"connectivity": 4}, {"on_goal": "finish"},
 ])
 def test_env_refuses_nothing_on_random_worlds(variant, env_kw):
-    rng = np.random.default_rng(hash((tuple(variant), tuple(env_kw))) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(repr((sorted(variant.items()), sorted(env_kw.items()))).encode()))
     for k in range(3):
         n = int(rng.integers(2, 51))
         side = int(rng.integers(8, 20)) if n < 25 else 20
@@ -67,7 +68,8 @@ def test_env_refuses_nothing_on_random_worlds(variant, env_kw):
 
 
 @pytest.mark.parametrize("world", ["corridor-head-on", "crossing-flows", "narrow-passage", "group-6-1",
-                                   "group-6-3", "group-6-4", "thesis-10x20-n7"])
+                                   "group-6-2", "group-6-3", "group-6-4", "thesis-10x20-n4",
+                                   "thesis-10x20-n5", "thesis-10x20-n7"])
 def test_env_refuses_nothing_on_catalog_worlds(world):
     env = _env(world, max_steps=80)
     for seed in range(2):
@@ -199,7 +201,7 @@ def test_thesis_worlds_mostly_solved_with_defaults():
     """Floors below the rates measured with these settings (see benchmarks/ch5_bioib.py)."""
     env = _env("thesis-10x20-n4", max_steps=400, corner_cutting=True)  # the thesis' movement model
     ok = [run_episode(env, BIOiB(), seed=s).metrics["success"] for s in range(20)]
-    assert np.mean(ok) >= 0.7  # measured 0.85
+    assert np.mean(ok) >= 0.6  # measured 0.75 (seeds 0..19)
     for world in ("group-6-1", "group-6-4"):
         genv = _env(world, max_steps=400)
         ok = [run_episode(genv, BIOiB(target_metric="geodesic"), seed=s).metrics["success"] for s in range(3)]

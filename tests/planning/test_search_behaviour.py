@@ -98,8 +98,9 @@ def test_expanded_counts_on_an_open_corridor():
     assert (res.expanded, res.generated, res.steps, res.cost) == (10, 10, 9, 9.0)
     # Dijkstra from the middle expands both sides until the goal pops
     res = dijkstra(g, (0, 5), (0, 9))
-    # distances 0,1,1,2,2,3,3, then the goal at 4 pops before (0, 1): it was pushed first (E before W)
-    assert res.expanded == 8 and res.cost == 4.0
+    # distances 0,1,1,2,2,3,3, then at 4 the tie (0, 1) vs the goal (0, 9) goes to the smaller cell index
+    assert res.expanded == 9 and res.cost == 4.0
+    assert dijkstra(g, (0, 5), (0, 1)).expanded == 8  # ... and the other way round the goal wins it
 
 
 def test_extra_blocked_cells_reroute():

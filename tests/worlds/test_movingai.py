@@ -94,7 +94,8 @@ GOOD_MAP = "type octile\nheight 2\nwidth 3\nmap\n...\n.@.\n"
     ("type octile\nheight 2\nwidth 3\nmop\n", "line 4: expected 'map', got 'mop'"),
     ("type octile\nheight 2\nwidth 3\nmap\n...\n", "line 6: the header says height 2 but the map has 1 rows"),
     ("type octile\nheight 2\nwidth 3\nmap\n...\n..\n", "line 6: row has 2 cells, the header says width 3"),
-    ("type octile\nheight 1\nwidth 3\nmap\n...\n...\n", "line 6: the header says height 1 but the map has 2 rows"),
+    ("type octile\nheight 1\nwidth 3\nmap\n...\n...\n",
+     "line 6: the header says height 1 but the map has 2 rows"),
     ("type octile\nheight 2\nwidth 3\nmap\n...\n.x.\n", "line 6, column 2: unknown map character 'x'"),
 ])
 def test_malformed_maps(tmp_path, text, message):

@@ -1,0 +1,133 @@
+"""Thesis chapter 4: waiting vs replanning vs bypassing, with Dijkstra and A*, over many seeds.
+
+Runs ``configs/experiments/ch4_controllers.yaml`` (worlds x policies x seeds) through
+``baselines.run_episode`` and prints one markdown table per world: success rate, deadlock
+rate, medians of makespan, sum of costs and path length over the successful episodes, mean
+waits inserted and replans, median conflicts in the original plans and median planning time.
+The thesis reports single runs (Tables 3.5, 4.1/4.2 and the qualitative section 4.4); its
+observations are printed under the tables they belong to. Fixed worlds give the same episode
+for every seed (the controller is deterministic), so each is run once per policy.
+
+    python benchmarks/ch4_controllers.py [--config PATH] [--seeds N] [--max-steps T]
+                                         [--on-goal stay|finish] [--connectivity 4|8]
+
+Planning times are wall clock on a shared machine: compare them within one run only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+from baselines.bench import make_env  # noqa: E402
+from baselines.experiment import load_experiment  # noqa: E402
+from baselines.policy import run_episode  # noqa: E402
+from swarm_envs.worlds import resolve  # noqa: E402
+
+THESIS = {
+    "thesis:rows=10,cols=20,n_robots=4": (
+        "Thesis world 2.1 (one world, A*): every approach found a solution; replanning changed one "
+        "robot's path, bypassing several (Fig. 4.3). Table 3.5 steps: Dijkstra 20, A* 22."),
+    "thesis:rows=10,cols=20,n_robots=5": "Thesis world 2.2, Table 3.5 steps: Dijkstra 20, A* 23.",
+    "thesis:rows=10,cols=20,n_robots=7": "Thesis world 2.3, Table 3.5 steps: Dijkstra 21, A* 20.",
+    "crossing-flows": "Thesis world 2.4, Table 3.5 steps: Dijkstra 19, A* 20 (waiting).",
+    "corridor-head-on": (
+        "Thesis world 2.5: Dijkstra + waiting deadlocks (Table 3.5 '-', Fig. 4.1); A* 10 steps; "
+        "replanning changes one robot's path, bypassing both, and both solve it (Fig. 4.4)."),
+    "narrow-passage": (
+        "Thesis world 3.3b: bypassing deadlocks for lack of space (Fig. 4.2), replanning solves it "
+        "(Fig. 4.5)."),
+}
+
+
+def median(values) -> float:
+    return float(np.median(values)) if len(values) else float("nan")
+
+
+def run(config: Path, seeds: int | None, max_steps: int | None, overrides: dict) -> list[dict]:
+    experiment = load_experiment(config)
+    env_fields = {**experiment.env_fields(), **overrides}
+    if max_steps is not None:
+        env_fields["max_steps"] = max_steps
+    seed_list = experiment.seeds if seeds is None else tuple(range(seeds))
+    records = []
+    for entry in experiment.worlds:
+        env = None
+        seen = set()
+        for seed in seed_list:
+            world = resolve(entry.world, seed=seed)
+            if world in seen:
+                continue  # a fixed world: the same episode again
+            seen.add(world)
+            if env is None:
+                env = make_env(world, env_fields)
+            for pol in experiment.policies:
+                policy = pol.spec.build()
+                result = run_episode(env, policy, seed=seed, options={"world": world})
+                rec = result.record()
+                rec.update(world_entry=entry.world, world_name=entry.name, policy=pol.name, seed=seed)
+                records.append(rec)
+    return records
+
+
+def table(records: list[dict], policies: list[str]) -> str:
+    head = ("| policy | episodes | success | deadlock | makespan | sum of costs | path length | "
+            "waits | replans | conflicts | refusals | planning ms |")
+    lines = [head, "|" + "---|" * 12]
+    for name in policies:
+        rs = [r for r in records if r["policy"] == name]
+        ok = [r for r in rs if r["success"]]
+        def mean(key, rows=rs):
+            return float(np.mean([r[key] for r in rows]))
+
+        def med(key, rows=ok):
+            return median([r[key] for r in rows])
+
+        lines.append(
+            f"| {name} | {len(rs)} | {len(ok) / len(rs):.2f} | {mean('deadlock'):.2f} | "
+            f"{med('makespan'):.0f} | {med('sum_of_costs'):.1f} | {med('path_length'):.1f} | "
+            f"{mean('waits_inserted'):.2f} | {mean('replans'):.2f} | {med('conflicts_found', rs):.0f} | "
+            f"{sum(r['refusals'] for r in rs)} | {1000 * med('planning_seconds', rs):.2f} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", type=Path, default=REPO / "configs/experiments/ch4_controllers.yaml")
+    ap.add_argument("--seeds", type=int, default=None, help="use seeds 0..N-1 instead of the file's")
+    ap.add_argument("--max-steps", type=int, default=None)
+    ap.add_argument("--on-goal", choices=("stay", "finish"), default=None)
+    ap.add_argument("--connectivity", type=int, choices=(4, 8), default=None)
+    args = ap.parse_args(argv)
+    overrides = {}
+    if args.on_goal:
+        overrides["on_goal"] = args.on_goal
+    if args.connectivity:
+        overrides["connectivity"] = args.connectivity
+    t0 = time.perf_counter()
+    records = run(args.config, args.seeds, args.max_steps, overrides)
+    policies = list(dict.fromkeys(r["policy"] for r in records))
+    print(f"# Chapter 4 controllers ({args.config.name}; {overrides or 'file env'}; "
+          f"{len(records)} episodes, {time.perf_counter() - t0:.0f} s)\n")
+    print("Success, deadlock: rates over episodes; makespan, sum of costs, path length: medians over "
+          "successful episodes; waits, replans: means; conflicts: median count in the original plans.\n")
+    for entry in dict.fromkeys(r["world_entry"] for r in records):
+        rs = [r for r in records if r["world_entry"] == entry]
+        print(f"## {rs[0]['world_name']} ({entry})\n")
+        print(table(rs, policies))
+        if entry in THESIS:
+            print(f"\n{THESIS[entry]}")
+        print()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,199 @@
+"""Thesis chapter 5 / 6.1 comparison: planner + controller (Dijkstra, A*, waiting) against BIOiB.
+
+Runs ``configs/experiments/ch5_compare.yaml`` (worlds x policies x seeds) and prints, per
+world, a markdown table of success rate, median iterations (IQR) over the successful seeds,
+median computation time and time per iteration, next to the thesis' single-run numbers
+(Tables 5.5, 5.6, 6.1-6.4) where the world has one. ``--scale`` measures BIOiB's seconds per
+iteration at 50 and 500 robots; ratios are the meaningful part (the machine is shared).
+
+    python benchmarks/ch5_bioib.py [--config PATH] [--seeds N] [--max-steps T] [--scale]
+
+The experiment loading and episode loop live here and are reused by ``ch6_sweep.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+import swarm_envs  # noqa: E402
+from baselines.policy import RandomPolicy, run_episode  # noqa: E402
+from baselines.scripted.bioib import BIOiB  # noqa: E402
+
+# Thesis single runs: (time [s], iterations) per algorithm; None where the thesis has "-".
+THESIS = {
+    "crossing-flows": ("Table 5.5 (world 2.4)", {"Dijkstra": (0.035649, 19), "A*": (0.082458, 19),
+                                                 "BIOiB": (0.2280, 32), "BIOiB tt=2": (0.2837, 66)}),
+    "corridor-head-on": ("Table 5.6 (world 2.5)", {"Dijkstra": (0.052099, None), "A*": (0.078, 10),
+                                                   "BIOiB": (0.1500, 15), "BIOiB tt=2": (0.1350, 19)}),
+    "group-6-1": ("Table 6.1", {"Dijkstra": (0.200948, 99), "A*": (0.188277, 101),
+                                "BIOiB": (0.166240, 101)}),
+    "group-6-2": ("Table 6.2", {"Dijkstra": (3.821850, 160), "A*": (0.648545, 164),
+                                "BIOiB": (38.795033, 432)}),
+    "group-6-3": ("Table 6.3", {"Dijkstra": (1.750401, 160), "A*": (0.4381, 164),
+                                "BIOiB": (7.724934, 353)}),
+    "group-6-4": ("Table 6.4", {"Dijkstra": (0.188060, 102), "A*": (0.490237, 149),
+                                "BIOiB": (1.049627, 164)}),
+}
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise SystemExit(f"{path}: cannot load experiment: {err}") from None
+    if not isinstance(data, dict):
+        raise SystemExit(f"{path}: an experiment must be a mapping")
+    for key in ("seeds", "worlds"):
+        if key not in data:
+            raise SystemExit(f"{path}: missing field {key!r}")
+    return data
+
+
+def planner_class():
+    """PlannerController if that module has landed, else None (its columns are skipped)."""
+    try:
+        from baselines.scripted.planner_controller import PlannerController
+    except ImportError as err:
+        print(f"> planner+controller not importable ({err}); Dijkstra/A* columns skipped", file=sys.stderr)
+        return None
+    return PlannerController
+
+
+def make_policy(kind: str, options: dict[str, Any]):
+    if kind == "bioib":
+        return BIOiB(**options)
+    if kind == "random":
+        return RandomPolicy(**options)
+    if kind == "planner":
+        cls = planner_class()
+        return None if cls is None else cls(**options)
+    raise SystemExit(f"unknown policy {kind!r} (this script runs planner, bioib, random)")
+
+
+def run_cell(world: Any, policy_factory, seeds: range, max_steps: int, env_kw: dict[str, Any]) -> list[dict]:
+    """One record per seed: the env's metrics plus the policy's statistics and timings."""
+    env = swarm_envs.parallel_env(world=world, max_steps=max_steps, **env_kw)
+    records = []
+    for seed in seeds:
+        result = run_episode(env, policy_factory(), seed=seed)
+        rec = result.record()
+        rec["world_name"] = env.world.name
+        records.append(rec)
+    return records
+
+
+def summarize(records: list[dict]) -> dict[str, float]:
+    ok = [r for r in records if r["success"]]
+    its = np.array([r["makespan"] for r in ok], dtype=float)
+    secs = np.array([r["policy_seconds"] for r in ok], dtype=float)
+    steps = np.array([r["steps"] for r in records], dtype=float)
+    all_secs = np.array([r["policy_seconds"] for r in records], dtype=float)
+    q1, q3 = (np.percentile(its, [25, 75]) if its.size else (np.nan, np.nan))
+    return {
+        "n": len(records),
+        "success": len(ok) / len(records) if records else np.nan,
+        "isr": float(np.mean([r["isr"] for r in records])) if records else np.nan,
+        "iterations": float(np.median(its)) if its.size else np.nan,
+        "iqr": float(q3 - q1) if its.size else np.nan,
+        "seconds": float(np.median(secs)) if secs.size else np.nan,
+        "seconds_per_iteration": float(np.median(all_secs / np.maximum(steps, 1))),
+        "impulses": float(np.median([r.get("random_impulses", 0) for r in records])),
+    }
+
+
+def fmt(x: float, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return "-"
+    if isinstance(x, (int, np.integer)) or float(x).is_integer() and abs(x) >= 1:
+        return f"{int(x)}"
+    return f"{x:.{digits}g}"
+
+
+def compare(config: dict[str, Any], seeds: range, max_steps: int) -> None:
+    env_kw = dict(config.get("env") or {})
+    for entry in config["worlds"]:
+        label, world = entry["name"], entry["world"]
+        thesis_ref = THESIS.get(world)
+        rows = []
+        for pol in config["policies"]:
+            kind, options = pol["policy"], dict(pol.get("options") or {})
+            if make_policy(kind, options) is None:
+                rows.append((pol["name"], None))
+                continue
+            t0 = time.perf_counter()
+            recs = run_cell(world, lambda k=kind, o=options: make_policy(k, o), seeds, max_steps, env_kw)
+            rows.append((pol["name"], summarize(recs)))
+            print(f"  {label} / {pol['name']}: {time.perf_counter() - t0:.1f} s wall", file=sys.stderr)
+        print(f"\n### {label} (`{world}`), {len(seeds)} seeds, max_steps {max_steps}\n")
+        head = "| policy | success | ISR | median iterations | IQR | median time [s] | s / iteration |"
+        if thesis_ref:
+            head += f" thesis {thesis_ref[0]} time [s] | thesis iterations |"
+        print(head)
+        print("|" + "---|" * (head.count("|") - 1))
+        for name, s in rows:
+            if s is None:
+                line = f"| {name} | skipped: planner+controller not importable | | | | | |"
+            else:
+                line = (f"| {name} | {s['success']:.2f} | {s['isr']:.2f} | {fmt(s['iterations'])} | "
+                        f"{fmt(s['iqr'])} | {fmt(s['seconds'])} | {s['seconds_per_iteration']:.2e} |")
+            if thesis_ref:
+                t = thesis_ref[1].get(name)
+                line += f" {fmt(t[0]) if t else ''} | {fmt(t[1]) if t and t[1] else ('-' if t else '')} |"
+            print(line)
+        sys.stdout.flush()
+
+
+def scale(steps: int = 40) -> None:
+    """Seconds per BIOiB iteration at 50 and 500 robots, in one process; the ratio is what counts."""
+    print(f"\n### BIOiB seconds per iteration by swarm size ({steps} iterations each)\n")
+    print("| robots | grid | variant | s / iteration | ratio to 50 robots |")
+    print("|---|---|---|---|---|")
+    for variant in ({}, {"order": "sorted", "allow_wait": False}, {"target_metric": "geodesic"}):
+        base = None
+        for n, side in ((50, 40), (500, 120)):
+            env = swarm_envs.parallel_env(world=f"random:rows={side},cols={side},n_robots={n},density=0.1",
+                                          max_steps=steps)
+            spis = []
+            for seed in range(3):
+                result = run_episode(env, BIOiB(**variant), seed=seed)
+                spis.append(result.policy_stats["seconds_per_iteration"])
+            spi = float(np.median(spis))
+            base = base or spi
+            name = ",".join(f"{k}={v}" for k, v in variant.items()) or "defaults"
+            print(f"| {n} | {side}x{side} | {name} | {spi:.2e} | {spi / base:.1f} |")
+            sys.stdout.flush()
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default=str(REPO / "configs/experiments/ch5_compare.yaml"))
+    ap.add_argument("--seeds", type=int, help="override the number of seeds")
+    ap.add_argument("--max-steps", type=int, help="override max_steps")
+    ap.add_argument("--scale", action="store_true", help="only the 50 / 500 robot timing")
+    args = ap.parse_args(argv)
+    if args.scale:
+        scale()
+        return
+    config = load_yaml(args.config)
+    seeds_cfg = config["seeds"]
+    count = args.seeds if args.seeds is not None else int(seeds_cfg.get("count", 10))
+    start = int(seeds_cfg.get("start", 0))
+    max_steps = args.max_steps or int(config.get("max_steps", 2000))
+    print(f"# {config.get('name', 'ch5')}: {Path(args.config).name}, env {config.get('env') or {}}")
+    compare(config, range(start, start + count), max_steps)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,222 @@
+"""The benchmark engine: record schema, determinism across worker counts and backends, statistics, KPIs."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from baselines import bench, summary, sweep
+from baselines.bench import StagedDir, read_records, run_experiment, without_timing, write_bench_outputs
+from baselines.experiment import load_experiment, load_sweep
+
+CONFIGS = Path(__file__).resolve().parents[1] / "data" / "configs"
+
+SCHEMA = {
+    "schema": int, "experiment": str, "episode": int, "world": str, "world_instance": str, "policy": str,
+    "policy_spec": str, "seed": int, "n_robots": int, "rows": int, "cols": int, "obstacles": int,
+    "connectivity": int, "max_steps": int, "success": bool, "isr": float, "makespan": int,
+    "sum_of_costs": int, "path_length": float, "lower_bound": float, "waits": int, "refusals": int,
+    "moves": int, "steps": int, "directions": dict, "stats": dict, "seconds": float, "policy_seconds": float,
+}
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    return load_experiment(CONFIGS / "tiny_bench.yaml")
+
+
+@pytest.fixture(scope="module")
+def serial(tiny):
+    return run_experiment(tiny, workers=1)
+
+
+def test_records_follow_the_schema(tiny, serial):
+    records, paths = serial
+    assert len(records) == tiny.n_episodes == 12
+    assert [r["episode"] for r in records] == list(range(12))
+    for r in records:
+        assert list(r)[:len(SCHEMA)] == list(SCHEMA), "fields in the documented order"
+        for key, kind in SCHEMA.items():
+            assert isinstance(r[key], kind) or (kind is float and isinstance(r[key], int)), (key, r[key])
+        assert r["schema"] == bench.SCHEMA_VERSION
+        assert json.loads(json.dumps(r)) == r
+        # every robot on the grid chooses exactly one action per step
+        assert sum(r["directions"].values()) == r["n_robots"] * r["steps"]
+        assert list(r["directions"]) == ["wait", "N", "NE", "E", "SE", "S", "SW", "W", "NW"]
+    # grid order: world, then policy, then seed
+    assert [(r["world"], r["policy"], r["seed"]) for r in records[:4]] == [
+        ("corridor", "random", 0), ("corridor", "random", 1), ("corridor", "random", 2),
+        ("corridor", "random-unmasked", 0)]
+    # the random world is sampled per seed, the corridor is fixed
+    assert len({r["world_instance"] for r in records if r["world"] == "rand6"}) == 3
+    assert {r["world_instance"] for r in records if r["world"] == "corridor"} == {"tiny-corridor"}
+    # the first seed of each world x policy keeps its path, with T+1 positions
+    assert len(paths) == 4
+    for p in paths:
+        assert p["seed"] == 0 and p["trajectory"].shape[1:] == (len(p["starts"]), 2)
+
+
+def test_records_do_not_depend_on_worker_count(tiny, serial):
+    parallel, paths = run_experiment(tiny, workers=2)
+    assert [without_timing(r) for r in parallel] == [without_timing(r) for r in serial[0]]
+    for a, b in zip(paths, serial[1], strict=True):
+        np.testing.assert_array_equal(a["trajectory"], b["trajectory"])
+
+
+def test_rerun_is_identical_and_seeds_matter(tiny, serial):
+    again, _ = run_experiment(tiny, workers=1)
+    assert [without_timing(r) for r in again] == [without_timing(r) for r in serial[0]]
+    by_seed = [r["directions"] for r in serial[0] if r["world"] == "rand6" and r["policy"] == "random"]
+    assert by_seed[0] != by_seed[1]
+
+
+def test_without_timing_drops_only_timings():
+    record = {"success": True, "seconds": 1.0, "policy_seconds": 0.5,
+              "stats": {"planning_seconds": 0.2, "search_time": 1, "replans": 3}}
+    assert without_timing(record) == {"success": True, "stats": {"replans": 3}}
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed (optional extra)")
+def test_ray_backend_gives_the_same_records(tiny, serial):
+    remote, paths = run_experiment(tiny, workers=2, backend="ray")
+    assert [without_timing(r) for r in remote] == [without_timing(r) for r in serial[0]]
+    assert len(paths) == 4
+
+
+def test_a_crashing_episode_names_itself(tiny, monkeypatch):
+    from baselines import registry
+
+    class Boom:
+        name = "boom"
+
+        def reset(self, env, seed=None):
+            pass
+
+        def act(self, observations, infos):
+            raise RuntimeError("kaput")
+
+        def stats(self):
+            return {}
+
+    monkeypatch.setitem(registry.KINDS, "random", lambda **options: Boom())
+    expected = r"episode 0 \(world 'corridor', policy 'random', seed 0\).*kaput"
+    with pytest.raises(bench.EpisodeError, match=expected):
+        run_experiment(tiny, workers=1)
+
+
+# -- outputs ------------------------------------------------------------------------------------
+
+def test_outputs_written_and_consistent(tmp_path, tiny, serial):
+    records, paths = serial
+    written = write_bench_outputs(tmp_path / "out", tiny, records, paths)
+    names = {p.relative_to(tmp_path / "out").as_posix() for p in written}
+    assert {"records.jsonl", "summary.md", "summary.csv", "experiment.json", "figures/directions.png",
+            "figures/paths_corridor.png", "figures/paths_rand6.png", "figures/by_robots.png"} == names
+    assert all(p.stat().st_size > 0 for p in written)
+    assert read_records(tmp_path / "out" / "records.jsonl") == records
+    csv_text = (tmp_path / "out" / "summary.csv").read_text().splitlines()
+    assert csv_text[0].startswith("world,policy,n_robots,episodes,successes,success_rate,success_ci_low")
+    assert len(csv_text) == 1 + 4
+    md = (tmp_path / "out" / "summary.md").read_text()
+    assert "| corridor | random | 2 | 0/3 = 0% [0%, 56%] |" in md
+    assert not list(tmp_path.glob(".out.partial-*"))
+
+
+def test_failed_output_leaves_the_directory_untouched(tmp_path, tiny, serial, monkeypatch):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "records.jsonl").write_text("old\n")
+    from baselines import figures
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(figures, "bench_figures", broken)
+    with pytest.raises(RuntimeError, match="disk full"):
+        write_bench_outputs(out, tiny, *serial)
+    assert sorted(p.name for p in out.iterdir()) == ["records.jsonl"]
+    assert (out / "records.jsonl").read_text() == "old\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"], "no staging directory left behind"
+
+
+def test_staged_dir_commits_only_on_success(tmp_path):
+    with StagedDir(tmp_path / "o") as stage:
+        stage.file("a/b.txt").write_text("x")
+        assert not (tmp_path / "o").exists()
+    assert (tmp_path / "o" / "a" / "b.txt").read_text() == "x"
+
+
+# -- statistics ---------------------------------------------------------------------------------
+
+def test_wilson_interval_known_values():
+    low, high = summary.wilson_interval(5, 10)
+    assert math.isclose(low, 0.2366, abs_tol=1e-4) and math.isclose(high, 0.7634, abs_tol=1e-4)
+    assert summary.wilson_interval(0, 3) == (0.0, pytest.approx(0.5615, abs=1e-4))
+    assert summary.wilson_interval(3, 3) == (pytest.approx(0.4385, abs=1e-4), 1.0)
+    assert summary.wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def test_summarize_medians_and_iqr():
+    runs = [(True, 10, 0), (True, 20, 1), (False, 30, 1), (True, 40, 2)]
+    records = [{"world": "w", "policy": "p", "n_robots": 2, "success": s, "makespan": m,
+                "stats": {"replans": k}} for s, m, k in runs]
+    (row,) = summary.summarize(records)
+    assert (row["episodes"], row["successes"], row["success_rate"]) == (4, 3, 0.75)
+    assert row["makespan_median"] == 25.0
+    assert (row["makespan_q25"], row["makespan_q75"], row["makespan_iqr"]) == (17.5, 32.5, 15.0)
+    assert row["stats.replans_median"] == 1.0
+    assert "isr_median" not in row
+
+
+# -- sweep KPIs ---------------------------------------------------------------------------------
+
+def test_kpis_reproduce_a_thesis_table_row():
+    # Table 6.6 (penalty factor 5, W_target 2.5, W_flock 1): 1.5748 s, 197 iterations
+    # -> 0.00799 s/iteration, 0.00101 penalty effectiveness, 0.60 optimality, 0.6299 s/unit
+    kpis = sweep.episode_kpis({"seconds": 1.5748, "steps": 197},
+                              {"penalty_factor": 5, "w_target": 2.5, "w_flock": 1.0})
+    assert kpis["time_per_iteration"] == pytest.approx(0.00799, abs=5e-6)
+    assert kpis["penalty_effectiveness"] == pytest.approx(0.00101, abs=1e-5)  # the thesis truncates
+    assert kpis["optimality"] == pytest.approx(0.60)
+    assert kpis["time_per_target_unit"] == pytest.approx(0.6299, abs=5e-5)
+    assert sweep.episode_kpis({"seconds": 1.0, "steps": 4}, {})["optimality"] is None
+
+
+def test_marks_only_among_successful_points():
+    rows = [
+        {"successes": 0, "time_per_iteration": 0.0001, "penalty_effectiveness": 9.0, "optimality": 0.0,
+         "time_per_target_unit": 0.0},  # best-looking numbers, but never solved: not marked
+        {"successes": 2, "time_per_iteration": 0.002, "penalty_effectiveness": 0.5, "optimality": 1.0,
+         "time_per_target_unit": 0.4},
+        {"successes": 1, "time_per_iteration": 0.001, "penalty_effectiveness": 0.5, "optimality": 3.0,
+         "time_per_target_unit": 0.2},
+        {"successes": 3, "time_per_iteration": 0.003, "penalty_effectiveness": 0.1, "optimality": 3.0,
+         "time_per_target_unit": 0.9},
+    ]
+    sweep._mark(rows)
+    assert rows[0]["mark"] == "unsolved"
+    assert not any(rows[0][f"best_{k}"] for k, _, _ in sweep.KPIS)
+    assert rows[2]["best_time_per_iteration"] and not rows[1]["best_time_per_iteration"]
+    assert rows[1]["best_penalty_effectiveness"] and rows[2]["best_penalty_effectiveness"]  # a tie: both
+    assert rows[1]["best_optimality"] and rows[2]["best_time_per_target_unit"]
+    assert rows[2]["mark"] == "compromise" and rows[3]["mark"] == "worst"
+
+
+def test_tiny_sweep_end_to_end(tmp_path):
+    s = load_sweep(CONFIGS / "tiny_sweep.yaml")
+    records, _ = run_experiment(s.experiment(), workers=1)
+    rows = sweep.kpi_rows(s, records)
+    assert len(rows) == 4 and all(r["episodes"] == 2 for r in rows)
+    for r in rows:
+        assert r["optimality"] is None or r["optimality"] == pytest.approx(abs(r["w_flock"] - 0.5) / 0.5)
+    written = sweep.write_outputs(tmp_path / "sw", s, s.experiment(), records, rows)
+    assert all(p.exists() for p in written)
+    md = (tmp_path / "sw" / "sweep.md").read_text()
+    assert "| penalty_factor | w_flock |" in md and "**" in md
+    header = (tmp_path / "sw" / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert {"penalty_factor", "w_flock", "optimality", "best_optimality", "mark"} <= set(header)

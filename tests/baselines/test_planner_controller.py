@@ -1,0 +1,285 @@
+"""PlannerController (thesis ch. 4): strategies, deadlocks, execution in the real env, thesis results."""
+
+import time
+
+import numpy as np
+import pytest
+
+import swarm_envs
+from baselines import Policy, run_episode
+from baselines.scripted import PlannerController
+from baselines.scripted.conflicts import find_conflicts
+from swarm_envs.planning import GridGraph
+from swarm_envs.worlds import from_ascii, random_world, thesis_world
+from tests.baselines.checks import trajectory_violations
+
+STRATEGIES = ("wait", "replan", "bypass")
+
+# Two robots head-on in a walled corridor; the corridor's open ends join a ring around it,
+# so the lower-priority robot can back out and go round (the thesis' world 2.5 / Fig. 4.4).
+RING = """
+..........
+.@@@@@@@@.
+.bA....Ba.
+.@@@@@@@@.
+..........
+"""
+# A corridor with a bay above its left half and one below its right half: each robot of the
+# head-on pair has its own way round, so replanning both (bypass) works too.
+BAYS = """
+@@@@@@@@@@@@
+@@@....@@@@@
+@bA......Ba@
+@@@@@....@@@
+@@@@@@@@@@@@
+"""
+# The same corridor with both bays on top of each other's exits: bypassing sends both robots
+# into the one shared detour and they meet again (thesis Fig. 4.2, "not enough space").
+ONE_BAY = """
+@@@@@@@@@@@@
+@@@@...@@@@@
+@bA.......a@
+@@@@@...@B@@
+@@@@@@@@@@@@
+"""
+
+
+def world_of(text):
+    return from_ascii(text.strip("\n"))
+
+
+def run(world, strategy, planner="astar", max_steps=60, seed=0, **env_kw):
+    env = swarm_envs.parallel_env(world=world, max_steps=max_steps, **env_kw)
+    policy = PlannerController(planner=planner, strategy=strategy)
+    result = run_episode(env, policy, seed=seed)
+    return env, policy, result
+
+
+def assert_clean(world, result, connectivity=8):
+    assert result.metrics["refusals"] == 0
+    assert trajectory_violations(world.obstacles, result.trajectory, result.present, connectivity) == []
+
+
+def dedup(cells):
+    cells = np.asarray(cells)
+    keep = np.concatenate(([True], np.any(cells[1:] != cells[:-1], axis=1)))
+    return cells[keep]
+
+
+# -- construction ---------------------------------------------------------------------------
+def test_is_a_policy_and_validates_options():
+    assert isinstance(PlannerController(), Policy)
+    assert PlannerController(planner="dijkstra", strategy="bypass").name == "planner-dijkstra-bypass"
+    with pytest.raises(ValueError, match="planner"):
+        PlannerController(planner="bfs")
+    with pytest.raises(ValueError, match="strategy"):
+        PlannerController(strategy="teleport")
+    with pytest.raises(ValueError, match="'a'"):
+        PlannerController(planner="dijkstra", a=0.5)  # A*'s option, not Dijkstra's
+    with pytest.raises(ValueError, match="'a'"):
+        PlannerController(a=1.5)
+    with pytest.raises(ValueError, match="heuristic"):
+        PlannerController(heuristic="taxicab")
+    with pytest.raises(ValueError, match="priority"):
+        PlannerController(priority="random")
+    with pytest.raises(TypeError):
+        PlannerController("astar")  # keyword-only
+    env = swarm_envs.parallel_env(world=world_of(RING), max_steps=5)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="3 weights, the world has 2 robots"):
+        PlannerController(priority=[1, 2, 3]).reset(env)
+
+
+# -- the thesis' tables and figures -------------------------------------------------------------
+# Table 4.1 (1-based x = row, y = column): robot 2 joins robot 1's cells from step 3 on.
+T41_R1 = [(6, 1), (6, 2), (6, 3), (6, 4), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (4, 10), (4, 11),
+          (4, 12), (3, 13), (3, 14), (3, 15), (3, 16), (4, 17), (5, 18), (6, 19), (7, 20)]
+T41_R2 = [(5, 1), (5, 2), (6, 3), (6, 4), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (4, 10), (4, 11),
+          (4, 12), (3, 13), (3, 14), (3, 15), (3, 16), (4, 17), (4, 18), (4, 19), (5, 20)]
+
+
+def table_4_1_paths():
+    return [np.array(p) - 1 for p in (T41_R1, T41_R2)]
+
+
+def test_tables_4_1_and_4_2_waiting_adds_one_step_for_the_lower_priority_robot():
+    paths = table_4_1_paths()
+    grid = GridGraph(np.zeros((10, 20), dtype=bool))
+    policy = PlannerController(strategy="wait")
+    plans = policy.resolve(paths, grid)
+    assert len(find_conflicts(plans.original_stack)) == 15  # steps 3..17 share cells
+    r1, r2 = plans.path(0), plans.path(1)
+    assert np.array_equal(r1, paths[0])  # robot 1 (higher priority) is untouched
+    # Table 4.2: robot 2 repeats (5, 2) at step 3, then follows one step behind: 21 steps.
+    assert len(r2) == 21 and tuple(r2[2] + 1) == (5, 2) and tuple(r2[3] + 1) == (6, 3)
+    assert np.array_equal(dedup(r2), paths[1])
+    s = policy.stats()
+    assert (s["waits_inserted"], s["plan_makespan"], s["original_makespan"]) == (1, 20, 19)
+    table = plans.table((0, 1))
+    assert table.splitlines()[4] == "| 3 | 6 | 3 | 5 | 2 |"
+    assert table.splitlines()[-1] == "| 21 | 7 | 20 | 5 | 20 |"
+    # Priority by weight: robot 2 first, robot 1 waits instead.
+    swapped = PlannerController(strategy="wait", priority=[1.0, 2.0]).resolve(paths, grid)
+    assert np.array_equal(swapped.path(1), paths[1]) and len(swapped.path(0)) == 21
+
+
+def test_head_on_corridor_wait_deadlocks_replan_solves_world_2_5():
+    world = world_of(RING)
+    t0 = time.perf_counter()
+    env, policy, result = run(world, "wait", planner="dijkstra", max_steps=40)
+    s = policy.stats()
+    assert s["deadlock"] is True and s["deadlock_robots"] == [0, 1] and s["deadlock_cycles"] == [[0, 1]]
+    assert s["deadlock_step"] <= 4  # detected where they meet, not after a timeout
+    assert not result.metrics["success"] and result.metrics["steps"] == 40  # truncated
+    assert time.perf_counter() - t0 < 5
+    assert_clean(world, result)
+    env, policy, result = run(world, "replan", planner="dijkstra")
+    s = policy.stats()
+    assert result.metrics["success"] and not s["deadlock"] and s["replans"] == 1
+    assert_clean(world, result)
+    # Only the lower-priority robot changed its path (Fig. 4.4b).
+    plans = policy.plans
+    assert np.array_equal(dedup(plans.path(0)), plans.original[0])
+    assert not np.array_equal(dedup(plans.path(1)), plans.original[1])
+
+
+def test_bypass_needs_a_detour_for_each_robot():
+    world = world_of(BAYS)
+    _, policy, result = run(world, "bypass")
+    assert result.metrics["success"] and policy.stats()["replans"] == 2  # both robots (Fig. 4.4c)
+    assert_clean(world, result)
+    _, policy, result = run(world, "replan")
+    assert result.metrics["success"] and policy.stats()["replans"] == 1
+    # One shared detour: bypassing deadlocks, replanning one robot solves it (Figs. 4.2, 4.5).
+    world = world_of(ONE_BAY)
+    _, policy, result = run(world, "bypass")
+    assert policy.stats()["deadlock"] and not result.metrics["success"]
+    _, policy, result = run(world, "replan")
+    assert result.metrics["success"] and not policy.stats()["deadlock"]
+
+
+def test_deadlock_detection_is_bounded_in_a_long_corridor():
+    # Robot A crosses the whole corridor towards B's start, B towards A's start.
+    text = "\n".join(["@" * 204, "@b" + "A" + "." * 198 + "B" + "a@", "@" * 204])
+    world = from_ascii(text)
+    env = swarm_envs.parallel_env(world=world, max_steps=3)
+    env.reset(seed=0)
+    policy = PlannerController(strategy="wait")
+    t0 = time.perf_counter()
+    policy.reset(env)
+    assert time.perf_counter() - t0 < 2
+    s = policy.stats()
+    assert s["deadlock_robots"] == [0, 1] and s["deadlock_step"] <= 101
+
+
+def test_robot_resting_on_its_goal_blocks_waiting_but_not_replanning():
+    # B arrives first and rests on b, which lies on A's only straight line; there is room round.
+    world = world_of("""
+......
+A.Bb.a
+......
+""")
+    _, policy, result = run(world, "wait", max_steps=20)
+    s = policy.stats()
+    assert s["deadlock_robots"] == [0] and not result.metrics["success"]
+    assert any(e.conflict == "rest" for e in policy.plans.events)
+    _, policy, result = run(world, "replan")
+    assert result.metrics["success"]
+    assert_clean(world, result)
+    # In finish mode B leaves the grid on arrival: no conflict at all.
+    _, policy, result = run(world, "wait", on_goal="finish")
+    assert result.metrics["success"] and policy.stats()["waits_inserted"] == 0
+
+
+def test_thesis_worlds_replanning_waits_less_and_bypassing_replans_more():
+    """Section 4.2/4.4: replanning keeps robots moving (fewer waits), bypassing replans more robots."""
+    totals = {s: np.zeros(2) for s in STRATEGIES}
+    for seed in range(12):
+        world = thesis_world(10, 20, 5, seed=seed)
+        env = swarm_envs.parallel_env(world=world)
+        env.reset(seed=seed)
+        for strategy in STRATEGIES:
+            policy = PlannerController(planner="astar", strategy=strategy)
+            policy.reset(env)
+            s = policy.stats()
+            totals[strategy] += (s["waits_inserted"], s["replans"])
+            assert s["conflicts_found"] == len(policy.plans.conflicts)
+    assert totals["wait"][1] == 0
+    assert totals["replan"][0] < totals["wait"][0]
+    assert totals["bypass"][1] > totals["replan"][1] > 0
+
+
+# -- every strategy against the real environment ---------------------------------------------
+@pytest.mark.parametrize("strategy", STRATEGIES)
+def test_random_worlds_execute_without_a_single_refusal(strategy):
+    for seed, n in ((0, 10), (1, 25), (2, 50)):
+        world = random_world(16, 16, n, 0.1, seed=seed)
+        env, policy, result = run(world, strategy, max_steps=50, seed=seed)
+        assert_clean(world, result)
+        plan = policy.plans.resolved
+        horizon = min(plan.horizon, len(result.trajectory))
+        planned = np.transpose(plan.positions[:, :horizon], (1, 0, 2))
+        assert np.array_equal(result.trajectory[:horizon], planned)
+        s = policy.stats()
+        assert s["resyncs"] == 0
+        assert result.metrics["success"] == (not s["deadlock"] and plan.makespan <= 50)
+        if strategy == "wait":  # waiting changes timing only, never cells
+            for i in range(n):
+                cells = dedup(policy.plans.path(i))
+                orig = policy.plans.original[i]
+                assert np.array_equal(cells, orig[: len(cells)])
+        if strategy == "replan":  # one replan per robot, one robot per conflict
+            replans = [e for e in policy.plans.events if e.action in ("replan", "replan-failed")]
+            robots = [e.robot for e in replans]
+            assert len(robots) == len(set(robots))
+            assert len({e.decision for e in replans}) == len(replans)
+
+
+@pytest.mark.parametrize("n_robots", [4, 5, 7])
+def test_thesis_worlds_success_means_clean_trajectories(n_robots):
+    for seed in range(3):
+        world = thesis_world(10, 20, n_robots, seed=seed)
+        for strategy in STRATEGIES:
+            _, policy, result = run(world, strategy, planner="dijkstra", max_steps=60, seed=seed)
+            assert_clean(world, result)
+            if result.metrics["success"]:
+                assert not policy.stats()["deadlock"]
+
+
+@pytest.mark.parametrize("strategy", STRATEGIES)
+def test_four_connectivity_and_finish_mode(strategy):
+    world = random_world(12, 12, 12, 0.1, seed=5)
+    _, policy, result = run(world, strategy, connectivity=4, max_steps=60)
+    assert_clean(world, result, connectivity=4)
+    assert np.all(np.abs(np.diff(result.trajectory, axis=0)).sum(axis=2) <= 1)
+    _, policy, result = run(world, strategy, on_goal="finish", max_steps=60)
+    assert_clean(world, result)
+    assert (result.present[-1] == 0).all() == bool(result.metrics["success"])
+
+
+def test_seeded_runs_are_identical():
+    world = random_world(16, 16, 20, 0.1, seed=3)
+    outs = []
+    for _ in range(2):
+        _, policy, result = run(world, "bypass", planner="dijkstra", max_steps=40)
+        s = {k: v for k, v in policy.stats().items() if not k.endswith("seconds")}
+        outs.append((result.actions.tobytes(), s))
+    assert outs[0] == outs[1]
+
+
+def test_resynchronizes_after_a_disturbance():
+    world = random_world(12, 12, 6, 0.05, seed=11)
+    env = swarm_envs.parallel_env(world=world, max_steps=80)
+    policy = PlannerController(strategy="replan")
+    obs, infos = env.reset(seed=0)
+    policy.reset(env)
+    steps = 0
+    while env.agents:
+        acts = policy.act(obs, infos)
+        if steps == 2:  # an outside hand holds robot 0 for one step
+            acts["robot_0"] = 0
+        obs, _, _, _, infos = env.step(acts)
+        steps += 1
+    s = policy.stats()
+    assert s["resyncs"] >= 1
+    assert env.episode_metrics()["success"]
