@@ -199,19 +199,23 @@ def cmd_sweep(args) -> int:
     from baselines import sweep as sweep_mod
     from baselines.bench import run_experiment
     from baselines.experiment import load_sweep
+    from baselines.figures import slug
 
     _check_backend(args)
-    sweep = load_sweep(_existing_file(args.sweep, "sweep file"))
-    experiment = sweep.experiment()
-    out = _out_dir(args, sweep.name)
-    _print(f"{sweep.name}: {len(sweep.worlds)} worlds x {len(experiment.policies)} grid points x "
-           f"{len(sweep.seeds)} seeds = {experiment.n_episodes} episodes ({sweep.policy})")
-    records, _ = run_experiment(experiment, workers=args.workers, backend=args.backend,
-                                address=args.address, progress=not args.no_progress)
-    rows = sweep_mod.kpi_rows(sweep, records)
-    written = sweep_mod.write_outputs(out, sweep, experiment, records, rows, figures=not args.no_figures)
-    _print(sweep_mod.markdown(sweep, rows).rstrip())
-    _print(f"wrote {len(written)} files to {out}/")
+    top = load_sweep(_existing_file(args.sweep, "sweep file"))
+    out = _out_dir(args, top.name)
+    runs = [(top, out)] + ([] if args.no_variants else [(v, out / slug(v.name)) for v in top.variants])
+    for sweep, directory in runs:
+        experiment = sweep.experiment()
+        _print(f"{sweep.name}: {len(sweep.worlds)} worlds x {len(experiment.policies)} grid points x "
+               f"{len(sweep.seeds)} seeds = {experiment.n_episodes} episodes ({sweep.policy})")
+        records, _ = run_experiment(experiment, workers=args.workers, backend=args.backend,
+                                    address=args.address, progress=not args.no_progress)
+        rows = sweep_mod.kpi_rows(sweep, records)
+        written = sweep_mod.write_outputs(directory, sweep, experiment, records, rows,
+                                          figures=not args.no_figures)
+        _print(sweep_mod.markdown(sweep, rows).rstrip())
+        _print(f"wrote {len(written)} files to {directory}/\n")
     return 0
 
 
@@ -334,7 +338,9 @@ effectiveness, solution optimality, time per target unit) next to success rate a
 iterations with IQR; the best value of each KPI among grid points with successful runs is
 marked in bold (the thesis' green, section 6.3.2).
 
-sweep YAML: name, seeds, max_steps, env, worlds, policy, base: {options}, grid: {option: [values]}.
+sweep YAML: name, seeds, max_steps, env, worlds, policy, base: {options}, grid: {option: [values]},
+and optionally variants: [{name, ...}] -- further sweeps in the same file (fields they leave out
+are taken from the top level), each written to a subdirectory of --out named after it.
 
 examples:
   swarm-envs sweep configs/experiments/ch6_sweep.yaml
@@ -438,6 +444,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Sweep a policy's options over a grid (thesis chapter 6).")
     p.add_argument("sweep", help="sweep YAML file")
     _add_run_options(p)
+    p.add_argument("--no-variants", action="store_true",
+                   help="run only the top-level grid, not the file's 'variants'")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("worlds", parents=[debug], formatter_class=_formatter, epilog=EPILOG_WORLDS,

@@ -24,6 +24,7 @@ Sweep file: the same ``name``, ``description``, ``seeds``, ``max_steps``, ``env`
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import os
 from collections.abc import Mapping
@@ -36,7 +37,8 @@ import yaml
 from baselines.registry import KINDS, PolicyError, PolicySpec, parse_spec
 
 EXPERIMENT_FIELDS = ("name", "description", "seeds", "max_steps", "env", "worlds", "policies")
-SWEEP_FIELDS = ("name", "description", "seeds", "max_steps", "env", "worlds", "policy", "base", "grid")
+SWEEP_FIELDS = ("name", "description", "seeds", "max_steps", "env", "worlds", "policy", "base", "grid",
+                "variants")
 ENV_FORBIDDEN = ("world", "max_steps", "render_mode")
 
 
@@ -92,6 +94,7 @@ class Sweep:
     env: Mapping[str, Any] = field(default_factory=dict)
     description: str = ""
     source: str = "<sweep>"
+    variants: tuple[Sweep, ...] = ()
 
     def points(self) -> list[dict[str, Any]]:
         """Every grid point as {option: value}, in the order the grid lists them (last varies fastest)."""
@@ -193,8 +196,7 @@ def _str(doc: _Doc, value: Any, path: tuple) -> str:
     return value
 
 
-def _seeds(doc: _Doc, value: Any) -> tuple[int, ...]:
-    path = ("seeds",)
+def _seeds(doc: _Doc, value: Any, path: tuple = ("seeds",)) -> tuple[int, ...]:
     if value is None:
         return (0,)
     if isinstance(value, list):
@@ -212,33 +214,32 @@ def _seeds(doc: _Doc, value: Any) -> tuple[int, ...]:
     return tuple(range(start, start + count))
 
 
-def _env(doc: _Doc, value: Any, max_steps: int) -> dict[str, Any]:
+def _env(doc: _Doc, value: Any, max_steps: int, path: tuple = ("env",)) -> dict[str, Any]:
     from swarm_envs.config import ConfigError, EnvConfig
 
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise doc.error(("env",), f"must be a mapping of environment fields, got {type(value).__name__}")
+        raise doc.error(path, f"must be a mapping of environment fields, got {type(value).__name__}")
     for key in value:
         if key in ENV_FORBIDDEN:
             hint = {"world": "list worlds under 'worlds'", "max_steps": "use the top-level 'max_steps'",
                     "render_mode": "the harness sets it"}[key]
-            raise doc.error(("env", key), f"not allowed here ({hint})")
+            raise doc.error(path + (key,), f"not allowed here ({hint})")
     try:
         EnvConfig.from_dict({**dict(value), "max_steps": max_steps}, source="env")
     except ConfigError as exc:
         msg = str(exc).removeprefix("env: ")
         bad = next((k for k in value if f"{k!r}" in msg or msg.startswith(k) or f".{k}" in msg), None)
-        raise doc.error(("env", bad) if bad else ("env",), msg) from None
+        raise doc.error(path + (bad,) if bad else path, msg) from None
     return dict(value)
 
 
-def _worlds(doc: _Doc, value: Any) -> tuple[WorldEntry, ...]:
+def _worlds(doc: _Doc, value: Any, path: tuple = ("worlds",)) -> tuple[WorldEntry, ...]:
     from swarm_envs.worlds import WorldError, resolve
     from swarm_envs.worlds import parse_spec as parse_world_spec
     from swarm_envs.worlds.spec import SCHEMAS
 
-    path = ("worlds",)
     if not isinstance(value, list) or not value:
         raise doc.error(path, "must be a non-empty list of {name, world}")
     base = Path(doc.source).resolve().parent
@@ -335,25 +336,41 @@ def _policies(doc: _Doc, value: Any) -> tuple[PolicyEntry, ...]:
     return tuple(entries)
 
 
-def _common(doc: _Doc, data: Mapping, allowed: tuple) -> dict[str, Any]:
-    _check_fields(doc, data, allowed)
-    for key in ("worlds",):
-        if key not in data:
-            raise doc.error((), f"missing field {key!r}")
-    name = _str(doc, data.get("name", Path(doc.source).stem), ("name",))
-    description = _str(doc, data.get("description", ""), ("description",)) if data.get("description") else ""
+class _Fields:
+    """Field lookup through layers (a sweep variant, then the file's top level), with each field's path."""
+
+    def __init__(self, *layers: tuple[Mapping, tuple]) -> None:
+        self.layers = layers
+
+    def has(self, key: str) -> bool:
+        return any(key in data for data, _ in self.layers)
+
+    def get(self, key: str, default: Any = None) -> tuple[Any, tuple]:
+        for data, prefix in self.layers:
+            if key in data:
+                return data[key], prefix + (key,)
+        return default, self.layers[-1][1] + (key,)
+
+
+def _common(doc: _Doc, fields: _Fields, default_name: str) -> dict[str, Any]:
     from swarm_envs.config import EnvConfig
 
-    max_steps = EnvConfig.max_steps
-    if data.get("max_steps") is not None:
-        max_steps = _int(doc, data["max_steps"], ("max_steps",), 1)
+    if not fields.has("worlds"):
+        raise doc.error(fields.layers[0][1], "missing field 'worlds'")
+    name, name_path = fields.get("name", default_name)
+    name = _str(doc, name, name_path)
+    description, description_path = fields.get("description", "")
+    description = _str(doc, description, description_path) if description else ""
+    max_steps, steps_path = fields.get("max_steps")
+    max_steps = EnvConfig.max_steps if max_steps is None else _int(doc, max_steps, steps_path, 1)
+    env, env_path = fields.get("env")
     return {
         "name": name,
         "description": description,
-        "seeds": _seeds(doc, data.get("seeds")),
+        "seeds": _seeds(doc, *fields.get("seeds")),
         "max_steps": max_steps,
-        "env": _env(doc, data.get("env"), max_steps),
-        "worlds": _worlds(doc, data["worlds"]),
+        "env": _env(doc, env, max_steps, env_path),
+        "worlds": _worlds(doc, *fields.get("worlds")),
         "source": doc.source,
     }
 
@@ -365,40 +382,49 @@ def load_experiment(path: str | os.PathLike) -> Experiment:
     if "policy" in data or "grid" in data:
         raise doc.error((), "this looks like a sweep file (it has 'policy'/'grid'); run it with "
                         "'swarm-envs sweep'")
-    common = _common(doc, data, EXPERIMENT_FIELDS)
+    _check_fields(doc, data, EXPERIMENT_FIELDS)
+    common = _common(doc, _Fields((data, ())), Path(doc.source).stem)
     if "policies" not in data:
         raise doc.error((), "missing field 'policies'")
     return Experiment(policies=_policies(doc, data["policies"]), **common)
 
 
-def load_sweep(path: str | os.PathLike) -> Sweep:
-    """The sweep file at ``path``, checked (every grid point's policy is built once)."""
-    doc = _read(path)
-    data = doc.data
-    if "policies" in data:
-        raise doc.error(("policies",), "a sweep has one 'policy' and a 'grid'; for a list of policies "
-                        "run the file with 'swarm-envs bench'")
-    common = _common(doc, data, SWEEP_FIELDS)
-    if "policy" not in data:
-        raise doc.error((), f"missing field 'policy' (one of {', '.join(KINDS)})")
-    kind = _str(doc, data["policy"], ("policy",))
-    if kind not in KINDS:
-        raise doc.error(("policy",), f"unknown policy {kind!r}; known policies: {', '.join(KINDS)}")
-    base = _options(doc, data.get("base"), ("base",))
-    grid_value = data.get("grid")
-    if not isinstance(grid_value, Mapping) or not grid_value:
-        raise doc.error(("grid",), "must be a non-empty mapping {option: [values, ...]}")
+def _base(doc: _Doc, value: Any, path: tuple) -> dict[str, Any]:
+    """``base`` is the options mapping itself, or ``{options: {...}}`` like a policy entry."""
+    if isinstance(value, Mapping) and set(value) == {"options"}:
+        return _options(doc, value["options"], path + ("options",))
+    return _options(doc, value, path)
+
+
+def _grid(doc: _Doc, value: Any, path: tuple) -> dict[str, tuple]:
+    if not isinstance(value, Mapping) or not value:
+        raise doc.error(path, "must be a non-empty mapping {option: [values, ...]}")
     grid: dict[str, tuple] = {}
-    for key, values in grid_value.items():
+    for key, values in value.items():
         if not isinstance(key, str):
-            raise doc.error(("grid",), f"option names must be strings, got {key!r}")
+            raise doc.error(path, f"option names must be strings, got {key!r}")
         if not isinstance(values, list) or not values:
-            raise doc.error(("grid", key), f"must be a non-empty list of values, got {values!r}")
+            raise doc.error(path + (key,), f"must be a non-empty list of values, got {values!r}")
         if any(isinstance(v, (list, dict)) for v in values):
-            raise doc.error(("grid", key), f"values must be scalars, got {values!r}")
+            raise doc.error(path + (key,), f"values must be scalars, got {values!r}")
         if len({repr(v) for v in values}) != len(values):
-            raise doc.error(("grid", key), f"lists a value twice: {values!r}")
+            raise doc.error(path + (key,), f"lists a value twice: {values!r}")
         grid[key] = tuple(values)
+    return grid
+
+
+def _sweep(doc: _Doc, fields: _Fields, default_name: str) -> Sweep:
+    common = _common(doc, fields, default_name)
+    kind, kind_path = fields.get("policy")
+    if kind is None:
+        raise doc.error(fields.layers[0][1], f"missing field 'policy' (one of {', '.join(KINDS)})")
+    kind = _str(doc, kind, kind_path)
+    if kind not in KINDS:
+        raise doc.error(kind_path, f"unknown policy {kind!r}; known policies: {', '.join(KINDS)}")
+    base_value, base_path = fields.get("base")
+    base = _base(doc, base_value, base_path)
+    grid_value, grid_path = fields.get("grid")
+    grid = _grid(doc, grid_value, grid_path)
     sweep = Sweep(policy=kind, base=base, grid=grid, **common)
     for point in sweep.points():
         spec = PolicySpec(kind, {**base, **point}, label=Sweep.point_label(point))
@@ -406,6 +432,41 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
             spec.build()
         except PolicyError as exc:
             key = next((k for k in point if f"'{k}'" in str(exc) or k in str(exc)), None)
-            raise doc.error(("grid", key) if key else ("base",),
+            raise doc.error(grid_path + (key,) if key else base_path,
                             f"grid point {Sweep.point_label(point)}: {exc}") from None
     return sweep
+
+
+def load_sweep(path: str | os.PathLike) -> Sweep:
+    """The sweep file at ``path``, checked (every grid point's policy is built once).
+
+    ``variants`` (optional): a list of further sweeps in the same file, each a mapping with a
+    ``name`` and any sweep fields; the fields it leaves out are taken from the top level.
+    """
+    doc = _read(path)
+    data = doc.data
+    if "policies" in data:
+        raise doc.error(("policies",), "a sweep has one 'policy' and a 'grid'; for a list of policies "
+                        "run the file with 'swarm-envs bench'")
+    _check_fields(doc, data, SWEEP_FIELDS)
+    top = {k: v for k, v in data.items() if k != "variants"}
+    sweep = _sweep(doc, _Fields((top, ())), Path(doc.source).stem)
+    variants_value = data.get("variants")
+    if variants_value is None:
+        return sweep
+    if not isinstance(variants_value, list):
+        raise doc.error(("variants",), f"must be a list of sweeps, got {type(variants_value).__name__}")
+    variants, names = [], {sweep.name}
+    inherited = {k: v for k, v in top.items() if k not in ("name", "description")}
+    for i, variant in enumerate(variants_value):
+        where = ("variants", i)
+        if not isinstance(variant, Mapping):
+            raise doc.error(where, f"must be a mapping of sweep fields, got {variant!r}")
+        _check_fields(doc, variant, tuple(f for f in SWEEP_FIELDS if f != "variants"), where)
+        if not isinstance(variant.get("name"), str) or not variant["name"].strip():
+            raise doc.error(where, "missing field 'name' (a variant needs its own name)")
+        if variant["name"] in names:
+            raise doc.error(where + ("name",), f"name {variant['name']!r} is used twice")
+        names.add(variant["name"])
+        variants.append(_sweep(doc, _Fields((variant, where), (inherited, ())), variant["name"]))
+    return dataclasses.replace(sweep, variants=tuple(variants))

@@ -93,9 +93,14 @@ def draw_world(ax, obstacles: np.ndarray, starts: np.ndarray, goals: np.ndarray,
 
 
 def draw_paths(ax, trajectory: np.ndarray, present: np.ndarray | None = None) -> None:
-    """One coloured line per robot through the cells it occupied."""
+    """One coloured line per robot through the cells it occupied.
+
+    Each robot's line is shifted by a small per-robot offset (within +-0.15 cell), so robots that
+    use the same cells at different times show as parallel lines instead of hiding each other.
+    """
     n = trajectory.shape[1]
     colours = robot_colours(n)
+    offsets = np.linspace(-0.15, 0.15, n) if n > 1 else np.zeros(1)
     for i in range(n):
         cells = trajectory[:, i] if present is None else trajectory[present[:, i], i]
         if len(cells) == 0:
@@ -103,8 +108,8 @@ def draw_paths(ax, trajectory: np.ndarray, present: np.ndarray | None = None) ->
         keep = np.ones(len(cells), dtype=bool)
         keep[1:] = np.any(cells[1:] != cells[:-1], axis=1)  # drop waits: they add no line
         cells = cells[keep]
-        ax.plot(cells[:, 1], cells[:, 0], color=colours[i], linewidth=1.8, alpha=0.9, zorder=3,
-                solid_capstyle="round")
+        ax.plot(cells[:, 1] + offsets[i], cells[:, 0] + offsets[i], color=colours[i], linewidth=1.8,
+                alpha=0.9, zorder=3, solid_capstyle="round")
 
 
 def paths_figure(path: str | os.PathLike, panels: Sequence[Mapping[str, Any]], title: str = "") -> None:

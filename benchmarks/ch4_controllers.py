@@ -9,7 +9,10 @@ observations are printed under the tables they belong to. Fixed worlds give the 
 for every seed (the controller is deterministic), so each is run once per policy.
 
     python benchmarks/ch4_controllers.py [--config PATH] [--seeds N] [--max-steps T]
-                                         [--on-goal stay|finish] [--connectivity 4|8]
+                                         [--on-goal stay|finish] [--connectivity 4|8] [--tables]
+
+``--tables`` first replays the thesis' Table 4.1 (two robots sharing cells from step 3 on)
+through the waiting controller and prints the resolved paths in Table 4.2's layout.
 
 Planning times are wall clock on a shared machine: compare them within one run only.
 """
@@ -46,6 +49,28 @@ THESIS = {
         "Thesis world 3.3b: bypassing deadlocks for lack of space (Fig. 4.2), replanning solves it "
         "(Fig. 4.5)."),
 }
+
+
+# Thesis Table 4.1, 1-based (x = row, y = column): the paths of robots 1 and 2 before waiting.
+TABLE_4_1 = (
+    [(6, 1), (6, 2), (6, 3), (6, 4), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (4, 10), (4, 11), (4, 12),
+     (3, 13), (3, 14), (3, 15), (3, 16), (4, 17), (5, 18), (6, 19), (7, 20)],
+    [(5, 1), (5, 2), (6, 3), (6, 4), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (4, 10), (4, 11), (4, 12),
+     (3, 13), (3, 14), (3, 15), (3, 16), (4, 17), (4, 18), (4, 19), (5, 20)],
+)
+
+
+def tables_4_1_and_4_2() -> str:
+    from baselines.scripted import PlannerController
+    from swarm_envs.planning import GridGraph
+
+    policy = PlannerController(strategy="wait")
+    plans = policy.resolve([np.array(p) - 1 for p in TABLE_4_1], GridGraph(np.zeros((10, 20), dtype=bool)))
+    s = policy.stats()
+    return (f"## Tables 4.1 -> 4.2 (waiting)\n\n{s['conflicts_found']} conflicts in Table 4.1's paths, "
+            f"{s['waits_inserted']} wait inserted, makespan {s['original_makespan']} -> {s['plan_makespan']} "
+            f"moves (thesis: 20 -> 21 rows, robot 2 repeats (5, 2) at step 3).\n\n"
+            f"{plans.table((0, 1))}\n")
 
 
 def median(values) -> float:
@@ -106,7 +131,10 @@ def main(argv=None) -> int:
     ap.add_argument("--max-steps", type=int, default=None)
     ap.add_argument("--on-goal", choices=("stay", "finish"), default=None)
     ap.add_argument("--connectivity", type=int, choices=(4, 8), default=None)
+    ap.add_argument("--tables", action="store_true", help="print the Table 4.1/4.2 reproduction first")
     args = ap.parse_args(argv)
+    if args.tables:
+        print(tables_4_1_and_4_2())
     overrides = {}
     if args.on_goal:
         overrides["on_goal"] = args.on_goal

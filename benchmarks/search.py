@@ -44,7 +44,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from swarm_envs.planning import GridGraph, astar, bidirectional_astar, dijkstra, distance_map  # noqa: E402
 from swarm_envs.planning import _kernels as K  # noqa: E402
-from swarm_envs.planning.search import cell_index, flat_graph  # noqa: E402
+from swarm_envs.planning.search import buffers, cell_index, flat_graph  # noqa: E402
 
 try:
     import pyastar2d
@@ -87,7 +87,9 @@ def astar_unit_model(grid: GridGraph, start, goal):
     s = cell_index(grid, start, "start")
     t = cell_index(grid, goal, "goal")
     masks, dflat, costs, w = flat_graph(grid)
-    found, path, _, expanded, _ = K.astar_heap(masks, dflat, np.ones_like(costs), w, s, t, K.H_CHEBYSHEV, 0.5)
+    unit = np.ones_like(costs)
+    work = buffers(len(masks))
+    found, path, _, expanded, _ = K.astar_heap(masks, dflat, unit, w, s, t, K.H_CHEBYSHEV, 0.5, *work)
     return found, path, expanded
 
 

@@ -83,6 +83,7 @@ class SwarmParallelEnv(ParallelEnv):
         self._cache = TablesCache()
         self._np_random, _ = seeding.np_random(None)
         self._tables: WorldTables | None = None
+        self._cell_tuples: list[tuple[int, int]] | None = None  # (row, col) of every cell, built at first reset
         self._renderer = None
         self._window = None
         self._trail: deque[np.ndarray] = deque(maxlen=max(config.trail_length, 1))
@@ -155,6 +156,9 @@ class SwarmParallelEnv(ParallelEnv):
                                                self._tables.first_moves, self._tables.move_masks)
         self._stepper = JointStepper(self._tables.move_masks, self._deltas)
         self._goal_cells = [tuple(g) for g in world.goals.tolist()]
+        if self._cell_tuples is None:
+            h, w = self.grid_shape
+            self._cell_tuples = [(r, c) for r in range(h) for c in range(w)]
         n = self.n_robots
         self._pos = world.starts.astype(np.int64).copy()
         self._present = np.ones(n, dtype=bool)
@@ -215,21 +219,21 @@ class SwarmParallelEnv(ParallelEnv):
         else:
             arrived = at_goal_after  # robots that acted and stand on their goal
             gone = arrived[rows]
-            terminated = dict(zip(live, gone.tolist()))
+            terminated = dict(zip(live, gone.tolist(), strict=True))
             self._finish(arrived)
             if not self._present.any() and rw.success:
                 reward += np.where(acted, rw.success, 0.0)
-            truncated = dict(zip(live, (~gone & truncate).tolist()))
+            truncated = dict(zip(live, (~gone & truncate).tolist(), strict=True))
             keep = None if not (truncate or gone.any()) else ~gone & (not truncate)
             self._at_goal_now = at_goal_after & self._present
 
         if self.render_mode is not None:
             self._trail.append(self._pos.copy())
         obs, infos = self._observe(live, rows)
-        rewards = dict(zip(live, reward[rows].tolist() if len(rows) < self.n_robots else reward.tolist()))
+        rewards = dict(zip(live, (reward[rows] if len(rows) < self.n_robots else reward).tolist(), strict=True))
 
         if keep is not None:  # someone left: the live list shrinks (a new list, as PettingZoo expects)
-            self.agents = [a for a, k in zip(live, keep.tolist()) if k]
+            self.agents = [a for a, k in zip(live, keep.tolist(), strict=True) if k]
             self._live = rows[keep]
         if not self.agents:
             summary = self.episode_metrics()
@@ -297,16 +301,20 @@ class SwarmParallelEnv(ParallelEnv):
         views of its rows, and its info dict is filled from whole-array ``tolist`` reads.
         """
         windows, masks = self._obs_builder.build_with_masks(self._pos, self._world.goals, self._present, rows)
-        obs = dict(zip(agents, windows))
+        obs = dict(zip(agents, windows, strict=True))
         if len(rows) == self.n_robots:
             pos, goal_cells, on_goal, refused = self._pos, self._goal_cells, self._on_goal, self._refused
         else:
             pos, on_goal, refused = self._pos[rows], self._on_goal[rows], self._refused[rows]
             goal_cells = [self._goal_cells[i] for i in rows.tolist()]
+        # Positions come from a table of (row, col) tuples, one per cell: immutable, so sharing
+        # them is safe, and it spares the garbage collector a thousand new tuples per step.
+        cells = self._cell_tuples
+        positions = [cells[k] for k in (pos[:, 0] * self.grid_shape[1] + pos[:, 1]).tolist()]
         infos = {
             a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
-            for a, p, g, ag, m, rf in zip(agents, map(tuple, pos.tolist()), goal_cells, on_goal.tolist(),
-                                          masks, refused.tolist())
+            for a, p, g, ag, m, rf in zip(agents, positions, goal_cells, on_goal.tolist(), masks,
+                                          refused.tolist(), strict=True)
         }
         return obs, infos
 

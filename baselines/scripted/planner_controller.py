@@ -159,6 +159,8 @@ class PlannerController:
         self._resyncs = 0
         self._planning_seconds = 0.0
         self._deadlocked: np.ndarray = np.zeros(0, dtype=bool)
+        self._deadlock_cycles: list[list[int]] = []
+        self._deadlock_time = -1
 
     # -- Policy protocol ------------------------------------------------------------------
     def reset(self, env: Any, seed: int | None = None) -> None:
@@ -202,7 +204,7 @@ class PlannerController:
         self._counters = _Counters()
         self._resyncs = 0
         self._planning_seconds = 0.0
-        self._deadlock_cycles: list[list[int]] = []
+        self._deadlock_cycles = []
         self._deadlock_time = -1
 
     def act(self, observations: dict[str, np.ndarray], infos: dict[str, dict]) -> dict[str, int]:

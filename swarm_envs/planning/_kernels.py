@@ -118,17 +118,18 @@ def reconstruct(parent, end, width):
 # heap A* (Dijkstra is the h = 0 case)
 # ---------------------------------------------------------------------------------------
 @numba.njit(cache=True)
-def astar_heap(masks, dflat, costs, width, start, goal, hcode, a):
+def astar_heap(masks, dflat, costs, width, start, goal, hcode, a, g, state, parent):
     """Binary-heap A* with priority f = 2((1-a) g + a h) (thesis eq. 3.9), ties by (h, cell index).
 
     Returns ``(found, path, cost, expanded, generated)``. A closed node is never reopened
     (thesis Algorithm 4, line 11). ``hcode = 0`` (h = 0) with ``a = 0.5`` is Dijkstra.
+
+    Work buffers of length V come from the caller (see ``search.buffers``): ``state`` all
+    zero (0 unseen, 1 open, 2 closed), ``g`` and ``parent`` uninitialised. ``g[v]`` is read
+    only once ``state[v] != 0``, so nothing is filled in O(V): a zeroed allocation maps its
+    pages lazily, and a short query on a 1024 x 1024 grid touches only the cells it reaches.
     """
-    n = masks.shape[0]
     nk = masks.shape[1]
-    g = _floats(n, np.inf)
-    state = _bytes(n)  # 0 unseen, 1 open, 2 closed
-    parent = np.empty(n, dtype=np.int32)
     heap = heap_new(1024)  # grows by doubling
     gr = goal // width
     gc = goal - gr * width
@@ -160,7 +161,7 @@ def astar_heap(masks, dflat, costs, width, start, goal, hcode, a):
             if sv == 2:
                 continue
             ng = gu + costs[k]
-            if ng < g[v]:
+            if sv == 0 or ng < g[v]:
                 g[v] = ng
                 parent[v] = u
                 if sv == 0:
@@ -188,7 +189,7 @@ def _clean_top(heap, size, state):
 
 
 @numba.njit(cache=True)
-def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
+def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode, gf, sf, pf, gb, sb, pb):
     """Symmetric bidirectional A* (Pohl 1971; Goldberg & Harrelson 2005, section 5).
 
     Forward search from ``start`` with h(., goal), backward search from ``goal`` with
@@ -198,16 +199,10 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
     ``max(min_f_forward, min_f_backward) >= mu``: with a consistent heuristic every closed
     node has its exact g, so a path cheaper than ``mu`` would leave an open node on that
     side with f <= its cost < mu, contradicting the minimum. Ties inside one heap:
-    (f, h, cell index).
+    (f, h, cell index). Buffers as in ``astar_heap``, one set per front: ``g`` is read only
+    where the front's state is nonzero.
     """
-    n = masks.shape[0]
     nk = masks.shape[1]
-    gf = _floats(n, np.inf)
-    gb = _floats(n, np.inf)
-    sf = _bytes(n)
-    sb = _bytes(n)
-    pf = np.empty(n, dtype=np.int32)
-    pb = np.empty(n, dtype=np.int32)
     fheap = heap_new(1024)  # both grow by doubling
     bheap = heap_new(1024)
     sr = start // width
@@ -256,7 +251,7 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
             if forward:
                 if sf[v] == 2:
                     continue
-                if ng < gf[v]:
+                if sf[v] == 0 or ng < gf[v]:
                     if sf[v] == 0:
                         generated += 1
                     gf[v] = ng
@@ -264,13 +259,13 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
                     sf[v] = 1
                     hv = heuristic(hcode, vr, vc, tr, tc)
                     fheap, fsize = heap_push(fheap, fsize, ng + hv, hv, v)
-                if gb[v] < np.inf and gf[v] + gb[v] < mu:
+                if sb[v] != 0 and gf[v] + gb[v] < mu:
                     mu = gf[v] + gb[v]
                     meet = v
             else:
                 if sb[v] == 2:
                     continue
-                if ng < gb[v]:
+                if sb[v] == 0 or ng < gb[v]:
                     if sb[v] == 0:
                         generated += 1
                     gb[v] = ng
@@ -278,7 +273,7 @@ def bidirectional_astar(masks, dflat, costs, width, start, goal, hcode):
                     sb[v] = 1
                     hv = heuristic(hcode, vr, vc, sr, sc)
                     bheap, bsize = heap_push(bheap, bsize, ng + hv, hv, v)
-                if gf[v] < np.inf and gf[v] + gb[v] < mu:
+                if sf[v] != 0 and gf[v] + gb[v] < mu:
                     mu = gf[v] + gb[v]
                     meet = v
     if meet < 0:

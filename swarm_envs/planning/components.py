@@ -11,7 +11,10 @@ from swarm_envs.planning.grid import GridGraph
 @numba.njit(cache=True)
 def _label(move_masks: np.ndarray, deltas: np.ndarray, blocked: np.ndarray) -> np.ndarray:
     h, w = blocked.shape
-    labels = np.full((h, w), -1, dtype=np.int64)
+    labels = np.empty((h, w), dtype=np.int64)
+    for r in range(h):  # a loop, not np.full: numpy's generic fill costs seconds of compile time
+        for c in range(w):
+            labels[r, c] = -1
     stack = np.empty(h * w, dtype=np.int64)
     current = 0
     for r0 in range(h):

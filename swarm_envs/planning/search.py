@@ -60,7 +60,8 @@ class SearchResult:
     nodes popped and closed, the goal's pop included (the thesis' "iterations"; both fronts
     for bidirectional search); ``generated`` counts distinct nodes inserted into the open
     set, the start included (per front for bidirectional search). ``seconds`` is the wall
-    time of the search kernel (allocation, search, path reconstruction), without input checks.
+    time of the search kernel (search and path reconstruction; the lazily allocated work arrays
+    fault their pages in here), without input checks.
     """
 
     found: bool
@@ -113,6 +114,16 @@ def flat_graph(grid: GridGraph) -> tuple[np.ndarray, np.ndarray, np.ndarray, int
     return masks, dflat, np.ascontiguousarray(grid.costs, dtype=np.float64), w
 
 
+def buffers(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(g, state, parent)`` work arrays for the heap kernels.
+
+    Allocated here rather than filled inside the kernel: ``np.zeros`` gets zeroed pages from
+    the OS lazily and ``np.empty`` is not touched at all, so the O(V) set-up that dominated a
+    short query on a large grid (8 MB of ``inf`` for a 1024 x 1024 ``g``) disappears.
+    """
+    return np.empty(n, dtype=np.float64), np.zeros(n, dtype=np.uint8), np.empty(n, dtype=np.int32)
+
+
 def _heuristic_code(heuristic: str) -> int:
     try:
         return HEURISTICS[heuristic]
@@ -149,7 +160,7 @@ def dijkstra(grid, start, goal, queue: str = "heap") -> SearchResult:
     masks, dflat, costs, w = flat_graph(grid)
     if queue == "array":
         return _run(K.dijkstra_array, masks, dflat, costs, w, s, t)
-    return _run(K.astar_heap, masks, dflat, costs, w, s, t, K.H_ZERO, 0.5)
+    return _run(K.astar_heap, masks, dflat, costs, w, s, t, K.H_ZERO, 0.5, *buffers(len(masks)))
 
 
 def astar(grid, start, goal, queue: str = "heap", heuristic: str = "octile", a: float = 0.5) -> SearchResult:
@@ -183,7 +194,7 @@ def astar(grid, start, goal, queue: str = "heap", heuristic: str = "octile", a: 
     masks, dflat, costs, w = flat_graph(grid)
     if queue == "array":
         return _run(K.astar_array, masks, dflat, costs, w, s, t, code, a)
-    return _run(K.astar_heap, masks, dflat, costs, w, s, t, code, a)
+    return _run(K.astar_heap, masks, dflat, costs, w, s, t, code, a, *buffers(len(masks)))
 
 
 def bidirectional_astar(grid, start, goal, heuristic: str = "octile") -> SearchResult:
@@ -205,7 +216,8 @@ def bidirectional_astar(grid, start, goal, heuristic: str = "octile") -> SearchR
     s = cell_index(grid, start, "start")
     t = cell_index(grid, goal, "goal")
     masks, dflat, costs, w = flat_graph(grid)
-    return _run(K.bidirectional_astar, masks, dflat, costs, w, s, t, code)
+    n = len(masks)
+    return _run(K.bidirectional_astar, masks, dflat, costs, w, s, t, code, *buffers(n), *buffers(n))
 
 
 def plan(grid, start, goal, planner: str = "astar", **options) -> SearchResult:

@@ -88,12 +88,12 @@ def _rgb_surface(width: int, height: int) -> pygame.Surface:
     return pygame.Surface((width, height), 0, 24, _RGB_MASKS)
 
 
-def _line_stamps(cs: int) -> list[np.ndarray | None]:
+def _line_stamps(cs: int, pitch: int) -> list[np.ndarray | None]:
     """Per move direction (index (d_row + 1) * 3 + d_col + 1), the pixels of a trail segment.
 
-    Each is an (P, 2) int array of (row, col) offsets from the top-left corner of the start cell:
-    a line of ``TRAIL_WIDTH * cs`` pixels (at least 2) from the start cell's centre to the centre of
-    the neighbour in that direction. Index 4 (no move) is None.
+    Each is a (P,) array of flat pixel offsets (``pitch`` pixels a row) from the top-left corner of
+    the start cell: a line ``TRAIL_WIDTH * cs`` pixels wide (at least 2) from the start cell's centre
+    to the centre of the neighbour in that direction. Index 4 (no move) is None.
     """
     width = max(int(round(TRAIL_WIDTH * cs)), 2)
     brush = np.arange(width) - (width - 1) // 2
@@ -109,7 +109,8 @@ def _line_stamps(cs: int) -> list[np.ndarray | None]:
             cols = np.rint(centre + t * d_col * cs).astype(np.intp)
             pixels = np.stack(np.broadcast_arrays(rows[:, None, None] + brush[None, :, None],
                                                   cols[:, None, None] + brush[None, None, :]), axis=-1)
-            stamps.append(np.unique(pixels.reshape(-1, 2), axis=0))
+            offsets = np.unique(pixels.reshape(-1, 2), axis=0)
+            stamps.append(offsets[:, 0] * pitch + offsets[:, 1])
     return stamps
 
 
@@ -164,19 +165,19 @@ class FrameRenderer:
         self._marker = np.zeros(self.height * self.width, dtype=bool)  # start and goal cells
         self._marker[starts[:, 0] * self.width + starts[:, 1]] = True
         self._marker[self.goals[:, 0] * self.width + self.goals[:, 1]] = True
-        self._dy = np.arange(cs)[None, :, None]  # pixel offsets of one cell block
-        self._dx = np.arange(cs)[None, None, :]
+        self._pitch = self.width * cs  # pixels per frame row
+        self._block_offsets = np.arange(cs)[:, None] * self._pitch + np.arange(cs)[None, :]  # of one cell
+        self._canvas = np.empty((self.height * cs, self.width * cs, 3), dtype=np.uint8)
         self._per_cell = cs < GRID_MIN_CELL
         self._surface = _rgb_surface(self.width * cs, self.height * cs)
         if self._per_cell:
             self._cell_surface = _rgb_surface(self.width, self.height)
         else:
-            self._background_surface = _rgb_surface(self.width * cs, self.height * cs)
-            picture = self._picture(cells, owners=True)
-            pygame.surfarray.blit_array(self._background_surface, picture.swapaxes(0, 1))
+            self._background = self._picture(cells, owners=True)
             reached = cells.copy()
             reached[self.goals[:, 0], self.goals[:, 1]] = GOAL_REACHED
-            self._reached_blocks = self._picture(reached, owners=False)[self._blocks(self.goals)]
+            reached_picture = self._picture(reached, owners=False).reshape(-1, 3)
+            self._reached_blocks = reached_picture[self._blocks(self.goals)]
 
         # Robot shapes used on small cells.
         # Up to 4 px a robot fills its cell (a cut-off disc reads as a "+"), above that a disc.
@@ -186,7 +187,7 @@ class FrameRenderer:
         if not inner.any():  # 2 px cells: a checkerboard of robot colour and ring green
             inner = (np.arange(cs)[:, None] + np.arange(cs)[None, :]) % 2 == 0
         self._robot_on_goal_mask = inner
-        self._line_stamps = _line_stamps(cs) if cs >= LINE_MIN_CELL else None
+        self._line_stamps = _line_stamps(cs, self._pitch) if cs >= LINE_MIN_CELL else None
         self._colour_tuples = ([tuple(c) for c in self.palette.tolist()],
                                [tuple(int(v * 0.55) for v in c) for c in self.palette.tolist()])  # fill, rim
         # Newest-wins buffers for overlapping trails: per pixel for lines, per cell for whole cells.
@@ -219,7 +220,9 @@ class FrameRenderer:
         self._check_in_grid(trail[:, robots].reshape(-1, 2), "trail")
         lines = self.cell_size >= LINE_MIN_CELL
 
-        surface = self._surface
+        # Pixel work happens on a numpy canvas, not on the surface's pixels3d view: fancy-index reads
+        # through that view are an order of magnitude slower than on an array numpy owns.
+        surface, canvas = self._surface, self._canvas
         if self._per_cell:
             cells = self._cell_colours.copy()
             done = self.goals[~active]
@@ -232,24 +235,28 @@ class FrameRenderer:
                     at_goal[:, None], np.array(GOAL_RING, dtype=np.uint8), self.palette[robots])
             pygame.surfarray.blit_array(self._cell_surface, cells.swapaxes(0, 1))
             pygame.transform.scale(self._cell_surface, surface.get_size(), surface)
+            self._copy_surface(canvas, to_canvas=True)
         else:
-            surface.blit(self._background_surface, (0, 0))
-        pixels = pygame.surfarray.pixels3d(surface).swapaxes(0, 1)  # (H_px, W_px, 3) view, locks surface
+            canvas[...] = self._background
+            canvas.reshape(-1, 3)[self._blocks(self.goals[~active])] = self._reached_blocks[~active]
+        if lines:
+            self._paint_trail_lines(canvas, positions, robots, trail)
+        if self._per_cell:
+            self._paint_small_robots(canvas, positions, robots)
+            return canvas.copy()
+        self._copy_surface(canvas, to_canvas=False)
+        self._draw_circle_robots(surface, positions, robots)
+        self._copy_surface(canvas, to_canvas=True)
+        return canvas.copy()
+
+    def _copy_surface(self, canvas: np.ndarray, to_canvas: bool) -> None:
+        """Copy the surface's pixels to the canvas or back (one memcpy: the surface is packed R, G, B)."""
+        view = pygame.surfarray.pixels3d(self._surface).swapaxes(0, 1)  # locks the surface while alive
         try:
-            if not self._per_cell:
-                rows, cols = self._blocks(self.goals[~active])
-                pixels[rows, cols] = self._reached_blocks[~active]
-            if lines:
-                self._paint_trail_lines(pixels, positions, robots, trail)
-            if self._per_cell:
-                self._paint_small_robots(pixels, positions, robots)
-        finally:
-            del pixels
-        if not self._per_cell:
-            self._draw_circle_robots(surface, positions, robots)
-        view = pygame.surfarray.pixels3d(surface)
-        try:
-            return np.array(view.swapaxes(0, 1), order="C")  # one memcpy: the surface is packed R, G, B
+            if to_canvas:
+                canvas[...] = view
+            else:
+                view[...] = canvas
         finally:
             del view
 
@@ -284,12 +291,10 @@ class FrameRenderer:
             image[rows, cols] = self.palette[:, None, None, :]
         return image
 
-    def _blocks(self, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Pixel row/col index arrays, each (M, cs, cs), of the blocks of ``cells`` (M, 2)."""
-        cs = self.cell_size
-        rows = cells[:, 0, None, None] * cs + self._dy
-        cols = cells[:, 1, None, None] * cs + self._dx
-        return tuple(np.broadcast_arrays(rows, cols))
+    def _blocks(self, cells: np.ndarray) -> np.ndarray:
+        """(M, cs, cs) flat pixel indices (into the frame as (H_px * W_px, 3)) of the blocks of ``cells``."""
+        corners = cells[:, 0] * (self.cell_size * self._pitch) + cells[:, 1] * self.cell_size
+        return corners[:, None, None] + self._block_offsets[None]
 
     def _paint_trail_cells(self, cells: np.ndarray, positions: np.ndarray, robots: np.ndarray,
                            trail: np.ndarray) -> None:
@@ -338,30 +343,30 @@ class FrameRenderer:
         seg, who = np.nonzero(step == 1)
         if len(seg) == 0:
             return
-        cs = self.cell_size
         direction = (end[seg, who] - start[seg, who] + 1) @ np.array([3, 1])  # 0..8, 4 would be a wait
-        base = start[seg, who] * cs
-        parts = []
+        corner = self._blocks(start[seg, who])[:, 0, 0]  # flat pixel index of each start cell's corner
+        flats, owners = [], []
         for d in np.unique(direction):
             members = np.flatnonzero(direction == d)
-            stamp = self._line_stamps[d]  # (P, 2) pixel offsets from the start cell's corner
-            rows = base[members, 0, None] + stamp[None, :, 0]
-            cols = base[members, 1, None] + stamp[None, :, 1]
-            parts.append((rows.ravel(), cols.ravel(), np.repeat(members, len(stamp))))
-        rows, cols, owner = (np.concatenate(x) for x in zip(*parts, strict=True))
-        # Priority: newer segment first, then lower robot index; unique per segment.
+            stamp = self._line_stamps[d]  # flat pixel offsets from the start cell's corner
+            flats.append((corner[members, None] + stamp[None, :]).ravel())
+            owners.append(np.repeat(members, len(stamp)))
+        flat, owner = np.concatenate(flats), np.concatenate(owners)
+        # Priority: newer segment first, then lower robot index; unique per segment. int32 because
+        # np.maximum.at is about ten times faster on it than on int64.
         priority = (seg * self.n_robots + (self.n_robots - 1 - robots[who])).astype(np.int32)
-        flat = rows * pixels.shape[1] + cols
         zbuffer = self._zbuffer
         zbuffer[flat] = -1
         np.maximum.at(zbuffer, flat, priority[owner])
         win = zbuffer[flat] == priority[owner]
-        rows, cols, owner = rows[win], cols[win], owner[win]
+        owner = owner[win]
         age = len(start) - seg  # 1 = the move into the current cell
         alpha = _fade(age, self.trail_length, TRAIL_LINE_NEWEST, TRAIL_LINE_OLDEST)[owner, None]
         colour = self.palette[robots[who]].astype(np.float32)[owner]
-        under = pixels[rows, cols].astype(np.float32)
-        pixels[rows, cols] = (under + (colour - under) * alpha + 0.5).astype(np.uint8)
+        flat = flat[win]
+        out = pixels.reshape(-1, 3)
+        under = out[flat].astype(np.float32)
+        out[flat] = (under + (colour - under) * alpha + 0.5).astype(np.uint8)
 
     def _paint_small_robots(self, pixels: np.ndarray, positions: np.ndarray, robots: np.ndarray) -> None:
         """Robots as pixel masks (cells under 8 px); on its own goal a robot sits in a green square.
@@ -371,16 +376,15 @@ class FrameRenderer:
         """
         at_goal = np.all(positions[robots] == self.goals[robots], axis=1)
         on, off = robots[at_goal], robots[~at_goal]
+        out = pixels.reshape(-1, 3)
         if self._robot_fills_cell:
             groups = ((on, self._robot_on_goal_mask),)
         else:
-            rows, cols = self._blocks(positions[on])
-            pixels[rows, cols] = GOAL_RING
+            out[self._blocks(positions[on])] = GOAL_RING
             groups = ((off, self._robot_mask), (on, self._robot_on_goal_mask))
         for group, mask in groups:
-            rows, cols = self._blocks(positions[group])
-            colour = np.broadcast_to(self.palette[group][:, None, None, :], (len(group),) + mask.shape + (3,))
-            pixels[rows[:, mask], cols[:, mask]] = colour[:, mask]
+            index = self._blocks(positions[group])[:, mask]  # (M, pixels in the mask)
+            out[index] = self.palette[group][:, None, :]
 
     def _draw_circle_robots(self, surface: pygame.Surface, positions: np.ndarray, robots: np.ndarray) -> None:
         """Robots as anti-aliased circles with a darker rim; on its own goal a smaller disc in a green ring.

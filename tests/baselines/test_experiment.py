@@ -107,6 +107,12 @@ def test_sweep_points_and_experiment():
     assert [p.name for p in e.policies][0] == "penalty_factor=5,w_flock=1.0"
     assert e.policies[3].spec.options == {"w_target": 0.5, "penalty_factor": 10, "w_flock": 2.0}
     assert Sweep.point_label({"allow_wait": False}) == "allow_wait=false"
+    (variant,) = s.variants
+    assert variant.name == "sorted order" and variant.seeds == (0,)
+    assert variant.base == {"w_target": 1.0, "order": "sorted"}  # the {options: {...}} form of base
+    assert variant.grid == {"allow_wait": (True, False)}
+    # fields a variant leaves out come from the top level
+    assert (variant.worlds, variant.max_steps, variant.policy) == (s.worlds, s.max_steps, "bioib")
 
 
 SWEEP = """
@@ -118,12 +124,19 @@ SWEEP = """
 """
 
 
+VARIANT = "w_target: [0.5, 1.0]\n    variants:\n      "
+
+
 @pytest.mark.parametrize("old, new, expected", [
     ("w_target: [0.5, 1.0]", "w_target: 0.5", ["field 'grid.w_target'", "(line 5)", "list"]),
     ("w_target: [0.5, 1.0]", "w_target: [0.5, -1]", ["field 'grid.w_target'", "w_target=-1", "w_target"]),
     ("w_target: [0.5, 1.0]", "w_target: [0.5, 0.5]", ["field 'grid.w_target'", "twice"]),
     ("w_target: [0.5, 1.0]", "speed: [1, 2]", ["field 'grid.speed'", "speed"]),
     ("policy: bioib", "policy: teleport", ["field 'policy'", "teleport"]),
+    ("w_target: [0.5, 1.0]", VARIANT + "- grid: {order: [sorted]}", ["field 'variants[0]'", "(line 7)", "'name'"]),
+    ("w_target: [0.5, 1.0]", VARIANT + "- {name: v, grid: {order: [up]}}",
+     ["field 'variants[0].grid.order'", "(line 7)", "order=up"]),
+    ("w_target: [0.5, 1.0]", VARIANT + "- {name: v, seeds: [-1]}", ["field 'variants[0].seeds[0]'", ">= 0"]),
 ])
 def test_bad_sweep_fields_are_named(tmp_path, old, new, expected):
     path = write(tmp_path, SWEEP.replace(old, new), "sweep.yaml")

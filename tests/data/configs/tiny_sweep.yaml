@@ -9,3 +9,9 @@ base: {w_target: 0.5}
 grid:
   penalty_factor: [5, 10]
   w_flock: [1.0, 2.0]
+variants:
+  - name: sorted order
+    seeds: [0]
+    base: {options: {w_target: 1.0, order: sorted}}
+    grid:
+      allow_wait: [true, false]
