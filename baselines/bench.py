@@ -20,7 +20,8 @@ Record schema (``SCHEMA_VERSION`` 1), one JSON object per line of ``records.json
 ``success`` ...    the environment's episode metrics: ``success``, ``isr``, ``makespan``,
                    ``sum_of_costs``, ``path_length``, ``lower_bound``, ``waits``,
                    ``refusals``, ``moves``, ``steps`` (see ``swarm_envs.core.metrics``)
-``directions``     {action name: count} of the actions chosen by robots on the grid
+``directions``     {action name: count} of the actions chosen by robots on the grid and off
+                   their goal (so ``directions["wait"] == waits``)
 ``stats``          the policy's own statistics (``policy.stats()``), JSON-safe
 ``seconds``        wall time of the episode; ``policy_seconds`` the part spent in the policy
 =================  ==========================================================================
@@ -56,6 +57,10 @@ BACKENDS = ("local", "ray")
 
 class EpisodeError(RuntimeError):
     """An episode that crashed inside a policy or the environment (an internal error, not bad input)."""
+
+
+class PreflightError(ValueError):
+    """A policy that rejects a world of the experiment at reset (bad input: names both)."""
 
 
 @dataclass(frozen=True)
@@ -111,12 +116,22 @@ def without_timing(record: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def direction_counts(actions: np.ndarray, present: np.ndarray, connectivity: int) -> dict[str, int]:
-    """How often each action was chosen by a robot on the grid (thesis Figs. A.2, 6.5)."""
+def direction_counts(actions: np.ndarray, present: np.ndarray, trajectory: np.ndarray, goals: np.ndarray,
+                     connectivity: int) -> dict[str, int]:
+    """How often each action was chosen by a robot on the grid and off its goal (Figs. A.2, 6.5).
+
+    Robots parked on their goal are left out: they "wait" every remaining step, which would
+    drown the distribution of the moves that matter. So ``directions["wait"]`` equals the env's
+    ``waits`` metric.
+    """
     from swarm_envs.actions import names
 
     labels = names(connectivity)
-    chosen = actions[present[: len(actions)]] if len(actions) else np.zeros(0, dtype=np.int64)
+    steps = len(actions)
+    if steps == 0:
+        return dict.fromkeys(labels, 0)
+    off_goal = np.any(trajectory[:steps] != np.asarray(goals)[None], axis=-1)
+    chosen = actions[present[:steps] & off_goal]
     counts = np.bincount(chosen.astype(np.int64), minlength=len(labels))
     return {label: int(counts[i]) for i, label in enumerate(labels)}
 
@@ -155,7 +170,8 @@ def episode_record(experiment: str, episode: int, world_name: str, policy_name: 
     for key, value in result.metrics.items():
         if key not in record and key not in ("world",):
             record[key] = value
-    record["directions"] = direction_counts(result.actions, result.present, connectivity)
+    record["directions"] = direction_counts(result.actions, result.present, result.trajectory, world.goals,
+                                            connectivity)
     record["stats"] = dict(result.policy_stats)
     record["seconds"] = result.seconds
     record["policy_seconds"] = result.policy_seconds
@@ -195,6 +211,29 @@ def run_task(experiment: Experiment, task: Task) -> tuple[int, dict[str, Any], d
                 "world": world_entry.name, "policy": policy_entry.name, "seed": task.seed,
                 "success": bool(result.metrics.get("success", False))}
     return task.episode, record, path
+
+
+def preflight(experiment: Experiment) -> None:
+    """Reset every policy on every world once, before any episode runs.
+
+    Policies check what they can only check against an env -- a learned model's observation
+    window and action count, per-robot priority weights against the robot count -- and raise
+    ValueError. Here that becomes a PreflightError naming the file, policy and world, instead of
+    an internal error an hour into a benchmark.
+    """
+    from swarm_envs.worlds import resolve
+
+    seed = experiment.seeds[0]
+    for world_entry in experiment.worlds:
+        world = resolve(world_entry.world, seed=seed)
+        env = make_env(world, experiment.env_fields())
+        env.reset(seed=seed, options={"world": world})
+        for entry in experiment.policies:
+            try:
+                entry.spec.build().reset(env.unwrapped, seed=seed)
+            except ValueError as exc:
+                raise PreflightError(f"{experiment.source}: policy {entry.name!r} cannot run on world "
+                                     f"{world_entry.name!r}: {exc}") from None
 
 
 # -- backends ---------------------------------------------------------------------------------

@@ -9,6 +9,7 @@ temporary name and renamed into place, so a failed command leaves no half-writte
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -27,13 +28,14 @@ class UsageError(ValueError):
 def _bad_input_types() -> tuple[type[BaseException], ...]:
     import yaml
 
+    from baselines.bench import PreflightError
     from baselines.experiment import ExperimentError
     from baselines.registry import PolicyError
     from swarm_envs.config import ConfigError
     from swarm_envs.worlds import WorldError
 
-    return (UsageError, ExperimentError, PolicyError, WorldError, ConfigError, FileNotFoundError,
-            yaml.YAMLError)
+    return (UsageError, ExperimentError, PolicyError, PreflightError, WorldError, ConfigError,
+            FileNotFoundError, yaml.YAMLError)
 
 
 # -- helpers ----------------------------------------------------------------------------------
@@ -50,6 +52,16 @@ def _workers(value: str) -> int:
 
 def _positive_int(value: str) -> int:
     return _workers(value)
+
+
+def _positive_float(value: str) -> float:
+    try:
+        x = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {value!r}") from None
+    if not x > 0 or x == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {value!r}")
+    return x
 
 
 def _seed(value: str) -> int:
@@ -129,6 +141,11 @@ def cmd_run(args) -> int:
         raise UsageError(f"--frames-every must be >= 1, got {args.frames_every}")
     fields = _env_fields(args)
     env = make_env(world, fields, render=args.video is not None)
+    env.reset(seed=args.seed)
+    try:  # a policy that rejects this env (e.g. a model's observation window) is bad input
+        spec.build().reset(env.unwrapped, seed=args.seed)
+    except ValueError as exc:
+        raise UsageError(f"policy {spec.label!r} cannot run on world {world.name!r}: {exc}") from None
     result = run_episode(env, policy, seed=args.seed, frames=args.video is not None,
                          frames_every=args.frames_every)
     record = episode_record("run", 0, args.world, spec.label, spec.default_label(), args.seed, world,
@@ -177,13 +194,16 @@ def _out_dir(args, name: str) -> Path:
 
 
 def cmd_bench(args) -> int:
-    from baselines.bench import run_experiment, write_bench_outputs
+    from baselines.bench import preflight, run_experiment, write_bench_outputs
     from baselines.experiment import load_experiment
     from baselines.summary import markdown, summarize
 
     _check_backend(args)
     experiment = load_experiment(_existing_file(args.experiment, "experiment file"))
+    if args.seeds is not None:
+        experiment = dataclasses.replace(experiment, seeds=experiment.seeds[:args.seeds])
     out = _out_dir(args, experiment.name)
+    preflight(experiment)
     _print(f"{experiment.name}: {len(experiment.worlds)} worlds x {len(experiment.policies)} policies x "
            f"{len(experiment.seeds)} seeds = {experiment.n_episodes} episodes")
     records, paths = run_experiment(experiment, workers=args.workers, backend=args.backend,
@@ -197,7 +217,7 @@ def cmd_bench(args) -> int:
 
 def cmd_sweep(args) -> int:
     from baselines import sweep as sweep_mod
-    from baselines.bench import run_experiment
+    from baselines.bench import preflight, run_experiment
     from baselines.experiment import load_sweep
     from baselines.figures import slug
 
@@ -205,6 +225,10 @@ def cmd_sweep(args) -> int:
     top = load_sweep(_existing_file(args.sweep, "sweep file"))
     out = _out_dir(args, top.name)
     runs = [(top, out)] + ([] if args.no_variants else [(v, out / slug(v.name)) for v in top.variants])
+    if args.seeds is not None:
+        runs = [(dataclasses.replace(s, seeds=s.seeds[:args.seeds]), d) for s, d in runs]
+    for sweep, _ in runs:
+        preflight(sweep.experiment())
     for sweep, directory in runs:
         experiment = sweep.experiment()
         _print(f"{sweep.name}: {len(sweep.worlds)} worlds x {len(experiment.policies)} grid points x "
@@ -330,6 +354,7 @@ worlds: [{name, world}], policies: [{name, policy, options}].
 examples:
   swarm-envs bench configs/experiments/ch4_controllers.yaml
   swarm-envs bench tests/data/configs/tiny_bench.yaml --workers 2 --out /tmp/tiny
+  swarm-envs bench configs/experiments/ch5_compare.yaml --seeds 3   # a quick look: 3 seeds
   swarm-envs bench my.yaml --backend ray                 # a local Ray, or --address HOST:PORT"""
 
 EPILOG_SWEEP = """Runs the full grid of one policy's options (worlds x grid points x seeds) and reports, per
@@ -385,6 +410,8 @@ def _add_run_options(p) -> None:
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local worker processes (default) or Ray")
     p.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray)")
+    p.add_argument("--seeds", type=_positive_int, default=None, metavar="K",
+                   help="run only the first K seeds of the file (a quick look)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -425,7 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_env_options(p)
     p.add_argument("--video", default=None, help="write the episode as .mp4 (or .gif)")
     p.add_argument("--frames-every", type=_positive_int, default=1, help="render every K-th step (default 1)")
-    p.add_argument("--fps", type=float, default=8.0, help="video frames per second (default 8)")
+    p.add_argument("--fps", type=_positive_float, default=8.0, help="video frames per second (default 8)")
     p.add_argument("--fps-real-time", action="store_true",
                    help="divide --fps by --frames-every so the video keeps the step rate")
     p.add_argument("--figure", default=None, help="write a PNG of the world and the robots' paths")
@@ -481,6 +508,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`swarm-envs ... | head`): stop quietly, as cat does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except Exception as exc:
         if isinstance(exc, _bad_input_types()):
             if debug:

@@ -165,7 +165,7 @@ def directions_figure(path: str | os.PathLike, counts: Mapping[str, Mapping[str,
         ax.bar(x + (k - (len(policies) - 1) / 2) * width, share, width, label=policy)
     ax.set_xticks(x, labels)
     ax.set_xlabel("movement direction")
-    ax.set_ylabel("share of actions [%]")
+    ax.set_ylabel("share of actions [%]\n(robots off their goal)")
     ax.set_title(title or "Movement-direction distribution", fontsize=11)
     ax.legend(fontsize=8, frameon=False, ncols=min(len(policies), 3))
     ax.grid(axis="y", alpha=0.3)
@@ -189,14 +189,15 @@ def robots_figure(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]], ti
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
     groups = _by_group(rows, "policy")
     n_policies = len(groups)
-    all_n = [int(r["n_robots"]) for r in rows]
-    span = max(max(all_n) - min(all_n), 1)
+    all_n = np.unique([int(r["n_robots"]) for r in rows])
+    gap = float(np.diff(all_n).min()) if len(all_n) > 1 else 1.0
     for k, (policy, prow) in enumerate(groups.items()):
         by_n: dict[int, list] = {}
         for r in prow:
             by_n.setdefault(int(r["n_robots"]), []).append(r)
         ns = sorted(by_n)
-        shift = (k - (n_policies - 1) / 2) * 0.04 * span  # side by side, so equal values stay visible
+        # side by side within 40 % of the closest robot counts, so equal values stay visible
+        shift = (k - (n_policies - 1) / 2) * 0.4 * gap / max(n_policies, 1)
         for ax, (metric, _) in zip(axes, OUTCOMES, strict=True):
             if metric == "success_rate":
                 k = np.array([sum(r["successes"] for r in by_n[n]) for n in ns], dtype=float)
@@ -218,10 +219,19 @@ def robots_figure(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]], ti
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-5, 105)
-    axes[0].legend(fontsize=8, frameon=False)
-    fig.suptitle(title or "Outcome against robot count (median, IQR; success with 95% CI)", fontsize=11)
-    fig.tight_layout()
+    fig.suptitle(title or "Outcome against robot count, worlds with the same count pooled "
+                 "(median, IQR; success with 95% CI)", fontsize=11)
+    _legend_below(fig, axes[0], n_policies)
     _save(fig, path)
+
+
+def _legend_below(fig, ax, entries: int) -> None:
+    """One legend under the panels, so it never covers data."""
+    ncols = min(entries, 6)
+    rows = int(np.ceil(entries / ncols)) if entries else 1
+    fig.tight_layout(rect=(0, (0.2 + 0.22 * rows) / fig.get_figheight(), 1, 1))  # room in inches
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncols=ncols, fontsize=8, frameon=False)
 
 
 def worlds_figure(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]], title: str = "") -> None:
@@ -230,7 +240,10 @@ def worlds_figure(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]], ti
     policies = list(dict.fromkeys(str(r["policy"]) for r in rows))
     index = {(str(r["world"]), str(r["policy"])): r for r in rows}
     width = 0.8 / len(policies)
-    fig, axes = plt.subplots(1, 3, figsize=(max(12.0, 1.2 * len(worlds) * 3), 3.8))
+    if len(worlds) <= 3:
+        fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.8))
+    else:  # many worlds: the three panels stacked, each as wide as the world list needs
+        fig, axes = plt.subplots(3, 1, figsize=(max(8.0, 1.3 * len(worlds)), 10.0))
     x = np.arange(len(worlds))
     for k, policy in enumerate(policies):
         offset = x + (k - (len(policies) - 1) / 2) * width
@@ -255,9 +268,8 @@ def worlds_figure(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]], ti
         ax.set_ylabel(label)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylim(0, 105)
-    axes[0].legend(fontsize=8, frameon=False)
     fig.suptitle(title or "Outcome per world (median, IQR; success with 95% CI)", fontsize=11)
-    fig.tight_layout()
+    _legend_below(fig, axes[0], len(policies))
     _save(fig, path)
 
 

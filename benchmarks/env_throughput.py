@@ -159,7 +159,7 @@ def worker(kind: str) -> None:
 def _random_actions(rng, runner, steps: int) -> list[dict]:
     agents = runner.agents
     draws = rng.integers(0, runner.n_actions, size=(steps, len(agents)))
-    return [dict(zip(agents, row.tolist())) for row in draws]
+    return [dict(zip(agents, row.tolist(), strict=True)) for row in draws]
 
 
 # ---------------------------------------------------------------------------------------

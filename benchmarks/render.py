@@ -59,7 +59,8 @@ class NaiveRenderer:
             alpha = oldest + (newest - oldest) * (k + 1) / len(trail)
             for i, (r, c) in enumerate(row):
                 if active[i]:
-                    colour = tuple(int(f + (p - f) * alpha) for f, p in zip(look.FREE, self.palette[i], strict=True))
+                    robot = self.palette[i]
+                    colour = tuple(int(f + (p - f) * alpha) for f, p in zip(look.FREE, robot, strict=True))
                     pg.draw.rect(s, colour, (c * cs, r * cs, cs, cs))
         for i, (r, c) in enumerate(positions):
             if active[i]:

@@ -83,7 +83,7 @@ class SwarmParallelEnv(ParallelEnv):
         self._cache = TablesCache()
         self._np_random, _ = seeding.np_random(None)
         self._tables: WorldTables | None = None
-        self._cell_tuples: list[tuple[int, int]] | None = None  # (row, col) of every cell, built at first reset
+        self._cell_tuples: list[tuple[int, int]] | None = None  # (row, col) of each cell, from the 1st reset
         self._renderer = None
         self._window = None
         self._trail: deque[np.ndarray] = deque(maxlen=max(config.trail_length, 1))
@@ -147,7 +147,8 @@ class SwarmParallelEnv(ParallelEnv):
         if world.n_robots != self.n_robots or world.shape != self.grid_shape:
             raise ConfigError(
                 f"world {world.name!r} has {world.n_robots} robots on {world.shape[0]} x {world.shape[1]}; "
-                f"this environment was built for {self.n_robots} on {self.grid_shape[0]} x {self.grid_shape[1]}"
+                f"this environment was built for {self.n_robots} on "
+                f"{self.grid_shape[0]} x {self.grid_shape[1]}"
             )
         cfg = self.config
         self._world = world
@@ -230,7 +231,8 @@ class SwarmParallelEnv(ParallelEnv):
         if self.render_mode is not None:
             self._trail.append(self._pos.copy())
         obs, infos = self._observe(live, rows)
-        rewards = dict(zip(live, (reward[rows] if len(rows) < self.n_robots else reward).tolist(), strict=True))
+        live_reward = reward[rows] if len(rows) < self.n_robots else reward
+        rewards = dict(zip(live, live_reward.tolist(), strict=True))
 
         if keep is not None:  # someone left: the live list shrinks (a new list, as PettingZoo expects)
             self.agents = [a for a, k in zip(live, keep.tolist(), strict=True) if k]
@@ -366,7 +368,7 @@ class SwarmParallelEnv(ParallelEnv):
 
 
 def parallel_env(config: EnvConfig | None = None, **kwargs: Any) -> SwarmParallelEnv:
-    """The native parallel environment: ``parallel_env(world=..., max_steps=..., ...)`` or ``parallel_env(cfg)``."""
+    """The native parallel environment: ``parallel_env(world=..., max_steps=...)``, ``parallel_env(cfg)``."""
     return SwarmParallelEnv(config, **kwargs)
 
 

@@ -16,8 +16,9 @@ so a GIF may hold fewer frames than were given while playing for the same time.
 from __future__ import annotations
 
 import contextlib
+import numbers
 import os
-import tempfile
+import secrets
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
@@ -38,8 +39,9 @@ def save(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float = 8) 
     ext = path.suffix.lower()
     if ext not in FORMATS:
         raise ValueError(f"{path}: unknown video extension {path.suffix!r}; use one of {', '.join(FORMATS)}")
-    if not isinstance(fps, (int, float)) or isinstance(fps, bool) or not np.isfinite(fps) or fps <= 0:
+    if not isinstance(fps, numbers.Real) or isinstance(fps, bool) or not np.isfinite(fps) or fps <= 0:
         raise ValueError(f"fps must be a positive number, got {fps!r}")
+    fps = float(fps)
     if not path.parent.is_dir():
         raise FileNotFoundError(f"{path}: directory {path.parent} does not exist")
 
@@ -48,9 +50,7 @@ def save(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float = 8) 
     if first is None:
         raise ValueError(f"{path}: no frames to write (the frame sequence is empty)")
 
-    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{ext}")
-    os.close(fd)
-    tmp = Path(tmp_name)
+    tmp = _temporary_next_to(path)
     try:
         if ext == ".mp4":
             _write_mp4(tmp, first, checked, fps)
@@ -62,6 +62,22 @@ def save(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float = 8) 
             tmp.unlink()
         raise
     return path
+
+
+def _temporary_next_to(path: Path) -> Path:
+    """Create an empty, uniquely named file beside ``path`` (same file system, so the rename is atomic).
+
+    Not ``tempfile.mkstemp``: its files are private (mode 0600), and the video would keep that mode
+    after the rename; ``os.open`` with 0o666 gives the mode the user's umask asks for.
+    """
+    for _ in range(100):
+        candidate = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp{path.suffix.lower()}")
+        try:
+            os.close(os.open(candidate, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+        except FileExistsError:
+            continue
+        return candidate
+    raise FileExistsError(f"{path}: could not create a temporary file next to it")
 
 
 def _checked(frames: Iterable[np.ndarray]) -> Iterator[np.ndarray]:

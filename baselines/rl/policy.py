@@ -65,15 +65,27 @@ class LearnedPolicy:
         self.observation_shape = tuple(model.observation_space.shape)
         self.n_actions = int(model.action_space.n)
         self._torch = torch
+        from stable_baselines3.common.preprocessing import preprocess_obs
+
+        self._preprocess = preprocess_obs
         self._rng = np.random.default_rng()
         self._steps = 0
         self._seconds = 0.0
 
     @classmethod
     def load(cls, path: str | Path, deterministic: bool = True, device: str = "cpu",
-             name: str | None = None) -> LearnedPolicy:
-        """Load a model saved by ``swarm-envs train`` (or any SB3 PPO/MaskablePPO on this env)."""
+             name: str | None = None, threads: int | None = 1) -> LearnedPolicy:
+        """Load a model saved by ``swarm-envs train`` (or any SB3 PPO/MaskablePPO on this env).
+
+        ``threads`` sets torch's intra-op thread count for the process (torch has no per-model
+        setting): a step is one small batch, for which extra threads only add synchronization
+        -- on a loaded machine 2 threads made a step 20x slower than 1. ``None`` leaves it alone.
+        """
         path = Path(path)
+        if threads is not None:
+            import torch
+
+            torch.set_num_threads(int(threads))
         if not path.is_file():
             raise FileNotFoundError(f"no model file at {path}")
         algorithm = _algorithm_of(path)
@@ -131,9 +143,12 @@ class LearnedPolicy:
 
     # -- pieces ----------------------------------------------------------------------------
     def _logits(self, batch: np.ndarray) -> np.ndarray:
+        """The actor head alone (SB3's ``get_distribution`` would also build a distribution object)."""
         torch = self._torch
+        policy = self.policy
         with torch.no_grad():
-            obs = torch.as_tensor(batch, device=self.policy.device)
-            dist = self.policy.get_distribution(obs)
-            logits = dist.distribution.logits
+            obs = torch.as_tensor(batch, device=policy.device)
+            obs = self._preprocess(obs, policy.observation_space, normalize_images=policy.normalize_images)
+            features = policy.pi_features_extractor(obs)
+            logits = policy.action_net(policy.mlp_extractor.forward_actor(features))
         return logits.cpu().numpy().astype(np.float64)

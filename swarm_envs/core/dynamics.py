@@ -151,7 +151,7 @@ class JointStepper:
 
     def apply(self, positions: np.ndarray, actions: np.ndarray, present: np.ndarray,
               occupancy: np.ndarray) -> np.ndarray:
-        """Move the robots in place (``positions`` (N, 2) int64, ``occupancy`` (H, W) int64); return ``moved``."""
+        """Move robots in place (``positions`` (N, 2), ``occupancy`` (H, W), both int64); return ``moved``."""
         moved = np.empty(len(positions), dtype=np.bool_)
         _joint_step(positions, actions, present, self.move_masks, self.deltas, occupancy.reshape(-1),
                     self._claims, moved)

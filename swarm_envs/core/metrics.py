@@ -72,9 +72,10 @@ class EpisodeMetrics:
         refused = np.empty(n, dtype=np.bool_)
         on_goal = np.empty(n, dtype=np.bool_)
         at_goal = np.empty(n, dtype=np.bool_)
-        _record(self.steps, acted, joint, moved, move_costs, positions, goals, at_goal_before,
-                self.arrival, self.path_length, self.moves, self.waits, self.refusals, refused, on_goal, at_goal)
+        _record(self.steps, acted, joint, moved, move_costs, positions, goals, at_goal_before, self.arrival,
+                self.path_length, self.moves, self.waits, self.refusals, refused, on_goal, at_goal)
         return refused, on_goal, at_goal
+
     def summary(self, done: np.ndarray) -> dict:
         """``done``: robots on their goal (or finished) at the end of the episode."""
         costs = np.where(done & (self.arrival >= 0), self.arrival, self.steps)

@@ -6,8 +6,10 @@ Each robot sees a ``(4, 2r+1, 2r+1)`` float32 window centred on its cell:
 |---|---|---|
 | 0 | obstacles | 1 on blocked cells; cells outside the grid count as blocked |
 | 1 | robots | 1 where another robot stands (the robot itself is not marked) |
-| 2 | goal | 1 on the robot's own goal; a goal outside the window is projected onto the window border along the line from the robot to it |
-| 3 | shortest path | 1 on the neighbour cells that begin a shortest path to the goal (all of them on ties); at the goal, 1 on the centre |
+| 2 | goal | 1 on the robot's own goal; a goal outside the window is projected onto the |
+|   |      | window border along the line from the robot to it |
+| 3 | shortest path | 1 on the neighbour cells that begin a shortest path to the goal (all of |
+|   |               | them on ties); at the goal, 1 on the centre |
 
 Channel 3 comes from the per-world tables (``core.state``): for every robot and cell, a bit
 per move that begins a shortest path to the robot's goal (a neighbour starts a shortest path

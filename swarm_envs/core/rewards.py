@@ -26,6 +26,6 @@ def base_rewards(rewards, refused: np.ndarray, at_goal_before: np.ndarray, at_go
                  acted: np.ndarray) -> np.ndarray:
     """(N,) float64: the refused, arrival, leave-goal and step terms of ``rewards`` (a RewardConfig)."""
     out = np.empty(len(refused), dtype=np.float64)
-    _base_rewards(refused, at_goal_before, at_goal_after, acted, float(rewards.refused), float(rewards.arrival),
-                  float(rewards.leave_goal), float(rewards.step), out)
+    _base_rewards(refused, at_goal_before, at_goal_after, acted, float(rewards.refused),
+                  float(rewards.arrival), float(rewards.leave_goal), float(rewards.step), out)
     return out

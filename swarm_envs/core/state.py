@@ -79,7 +79,8 @@ class WorldTables:
     def build(cls, world: World, connectivity: int, corner_cutting: bool) -> WorldTables:
         grid = GridGraph(world.obstacles, connectivity=connectivity, corner_cutting=corner_cutting)
         if len(grid.deltas) > 8:
-            raise ValueError(f"first-move bits hold 8 moves, connectivity {connectivity} has {len(grid.deltas)}")
+            n_moves = len(grid.deltas)
+            raise ValueError(f"first-move bits hold 8 moves; connectivity {connectivity} has {n_moves}")
         h, w = grid.shape
         goals = np.array([cell_index(grid, g, "goal") for g in world.goals], dtype=np.int64)
         starts = np.array([cell_index(grid, s, "start") for s in world.starts], dtype=np.int64)

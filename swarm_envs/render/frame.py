@@ -9,11 +9,15 @@ that. A robot on its own goal gets a green ring (a green square on small cells);
 (``active`` False, "finish" mode) is not drawn and its goal is filled in solid dark green. A cell that
 is both a start and a goal is drawn as a goal. Thin grid lines appear from 8 px a cell.
 
-Speed (a 256 x 256 world with 1024 robots is a 1024 x 1024 frame; see ``benchmarks/render.py``): the
-static picture is built once per renderer, i.e. once per world. Per frame it is blitted onto an
-offscreen ``pygame.Surface``; trails and, on small cells, robots are painted with numpy fancy indexing
-into the surface's pixels, every robot at once; on cells of 8 px and more robots are anti-aliased
-``pygame.gfxdraw`` circles. The display is never initialised.
+Speed (a 256 x 256 world with 1024 robots is a 1024 x 1024 frame at 4 px a cell; measured by
+``benchmarks/render.py``): what does not change within an episode is built once per renderer, i.e.
+once per world. Below 8 px a cell every cell is one flat colour, so a frame is composed at one pixel
+per cell (trails and robots included) and SDL scales it up into an offscreen ``pygame.Surface``
+(nearest neighbour). From 8 px the full-size static picture (grid lines, goal owner squares) is copied
+in instead. Pixel-level work (trail lines, robot masks) is numpy fancy indexing over all robots at
+once on a numpy canvas; on cells of 8 px and more robots are anti-aliased ``pygame.gfxdraw`` circles
+drawn on the surface. Surfaces are 24-bit with the bytes in R, G, B order, so moving a frame between
+surface and numpy is a plain memory copy. The display is never initialised.
 """
 
 from __future__ import annotations
@@ -170,14 +174,10 @@ class FrameRenderer:
         self._canvas = np.empty((self.height * cs, self.width * cs, 3), dtype=np.uint8)
         self._per_cell = cs < GRID_MIN_CELL
         self._surface = _rgb_surface(self.width * cs, self.height * cs)
-        if self._per_cell:
-            self._cell_surface = _rgb_surface(self.width, self.height)
-        else:
-            self._background = self._picture(cells, owners=True)
-            reached = cells.copy()
-            reached[self.goals[:, 0], self.goals[:, 1]] = GOAL_REACHED
-            reached_picture = self._picture(reached, owners=False).reshape(-1, 3)
-            self._reached_blocks = reached_picture[self._blocks(self.goals)]
+        self._cell_surface = _rgb_surface(self.width, self.height)
+        if not self._per_cell:
+            self._background = self._picture(cells)
+            self._reached_blocks = self._goal_blocks(GOAL_REACHED)
 
         # Robot shapes used on small cells.
         # Up to 4 px a robot fills its cell (a cut-off disc reads as a "+"), above that a disc.
@@ -191,9 +191,12 @@ class FrameRenderer:
         self._colour_tuples = ([tuple(c) for c in self.palette.tolist()],
                                [tuple(int(v * 0.55) for v in c) for c in self.palette.tolist()])  # fill, rim
         # Newest-wins buffers for overlapping trails: per pixel for lines, per cell for whole cells.
+        # int32 where the priorities fit, because np.maximum.at is about ten times faster on it.
         lines = cs >= LINE_MIN_CELL
+        fits = (self.trail_length + 1) * max(self.n_robots, 1) < 2**31
+        self._z_dtype = np.int32 if fits else np.int64
         self._zbuffer = np.empty((self.height * cs * self.width * cs) if lines else self.height * self.width,
-                                 dtype=np.int32)
+                                 dtype=self._z_dtype)
 
     # -- public ------------------------------------------------------------------------------------
     @property
@@ -222,7 +225,7 @@ class FrameRenderer:
 
         # Pixel work happens on a numpy canvas, not on the surface's pixels3d view: fancy-index reads
         # through that view are an order of magnitude slower than on an array numpy owns.
-        surface, canvas = self._surface, self._canvas
+        canvas = self._canvas
         if self._per_cell:
             cells = self._cell_colours.copy()
             done = self.goals[~active]
@@ -233,9 +236,7 @@ class FrameRenderer:
                 at_goal = np.all(positions[robots] == self.goals[robots], axis=1)
                 cells[positions[robots, 0], positions[robots, 1]] = np.where(
                     at_goal[:, None], np.array(GOAL_RING, dtype=np.uint8), self.palette[robots])
-            pygame.surfarray.blit_array(self._cell_surface, cells.swapaxes(0, 1))
-            pygame.transform.scale(self._cell_surface, surface.get_size(), surface)
-            self._copy_surface(canvas, to_canvas=True)
+            self._upscale(cells, canvas)
         else:
             canvas[...] = self._background
             canvas.reshape(-1, 3)[self._blocks(self.goals[~active])] = self._reached_blocks[~active]
@@ -245,7 +246,7 @@ class FrameRenderer:
             self._paint_small_robots(canvas, positions, robots)
             return canvas.copy()
         self._copy_surface(canvas, to_canvas=False)
-        self._draw_circle_robots(surface, positions, robots)
+        self._draw_circle_robots(self._surface, positions, robots)
         self._copy_surface(canvas, to_canvas=True)
         return canvas.copy()
 
@@ -273,16 +274,23 @@ class FrameRenderer:
             cell = tuple(int(v) for v in cells[np.flatnonzero(bad)[0]])
             raise ValueError(f"{name}: cell {cell} is outside the {self.height}x{self.width} grid")
 
-    def _picture(self, cells: np.ndarray, owners: bool) -> np.ndarray:
-        """The full-size static picture from ``cells`` (H, W, 3): grid lines and, if asked, goal owners."""
+    def _upscale(self, cells: np.ndarray, out: np.ndarray) -> None:
+        """Write ``cells`` (H, W, 3) into ``out``, each cell a cs x cs block (SDL nearest-neighbour)."""
+        pygame.surfarray.blit_array(self._cell_surface, cells.swapaxes(0, 1))
+        pygame.transform.scale(self._cell_surface, self._surface.get_size(), self._surface)
+        self._copy_surface(out, to_canvas=True)
+
+    def _picture(self, cells: np.ndarray) -> np.ndarray:
+        """The full-size static picture from ``cells`` (H, W, 3), with grid lines and goal owner squares."""
         cs = self.cell_size
         shaded = (cells * GRID_SHADE).astype(np.uint8)
-        image = np.repeat(np.repeat(cells, cs, axis=0), cs, axis=1)
+        image = np.empty(self.frame_shape, dtype=np.uint8)
+        self._upscale(cells, image)
         image[::cs, :] = np.repeat(shaded, cs, axis=1)  # grid lines: each cell's top row and left column ...
         image[:, ::cs] = np.repeat(shaded, cs, axis=0)
         image[-1, :] = np.repeat(shaded[-1], cs, axis=0)  # ... and the far edges of the frame
         image[:, -1] = np.repeat(shaded[:, -1], cs, axis=0)
-        if owners and self.n_robots:
+        if self.n_robots:
             side = max(int(round(GOAL_OWNER * cs)), 2)
             offset = (cs - side) // 2
             d = np.arange(side)
@@ -290,6 +298,17 @@ class FrameRenderer:
             cols = (self.goals[:, 1] * cs + offset)[:, None, None] + d[None, None, :]
             image[rows, cols] = self.palette[:, None, None, :]
         return image
+
+    def _goal_blocks(self, colour: tuple[int, int, int]) -> np.ndarray:
+        """(N, cs, cs, 3): each goal's cell as ``_picture`` draws it, but in ``colour`` and without owner."""
+        cs = self.cell_size
+        lined = np.zeros((self.n_robots, cs, cs), dtype=bool)
+        lined[:, 0, :] = lined[:, :, 0] = True
+        lined[self.goals[:, 0] == self.height - 1, -1, :] = True
+        lined[self.goals[:, 1] == self.width - 1, :, -1] = True
+        flat = np.array(colour, dtype=np.uint8)
+        shaded = (flat * GRID_SHADE).astype(np.uint8)
+        return np.where(lined[..., None], shaded, flat)
 
     def _blocks(self, cells: np.ndarray) -> np.ndarray:
         """(M, cs, cs) flat pixel indices (into the frame as (H_px * W_px, 3)) of the blocks of ``cells``."""
@@ -311,7 +330,7 @@ class FrameRenderer:
         visited = trail[steps, who]
         flat = visited[:, 0] * self.width + visited[:, 1]
         # Each cell once: its newest entry (highest index), and none under a robot (the robot covers it).
-        order = np.arange(len(flat))
+        order = np.arange(len(flat), dtype=self._z_dtype)
         newest = self._zbuffer
         newest[flat] = -1
         np.maximum.at(newest, flat, order)
@@ -352,9 +371,8 @@ class FrameRenderer:
             flats.append((corner[members, None] + stamp[None, :]).ravel())
             owners.append(np.repeat(members, len(stamp)))
         flat, owner = np.concatenate(flats), np.concatenate(owners)
-        # Priority: newer segment first, then lower robot index; unique per segment. int32 because
-        # np.maximum.at is about ten times faster on it than on int64.
-        priority = (seg * self.n_robots + (self.n_robots - 1 - robots[who])).astype(np.int32)
+        # Priority: newer segment first, then lower robot index; unique per segment.
+        priority = (seg * self.n_robots + (self.n_robots - 1 - robots[who])).astype(self._z_dtype)
         zbuffer = self._zbuffer
         zbuffer[flat] = -1
         np.maximum.at(zbuffer, flat, priority[owner])

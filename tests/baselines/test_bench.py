@@ -45,8 +45,9 @@ def test_records_follow_the_schema(tiny, serial):
             assert isinstance(r[key], kind) or (kind is float and isinstance(r[key], int)), (key, r[key])
         assert r["schema"] == bench.SCHEMA_VERSION
         assert json.loads(json.dumps(r)) == r
-        # every robot on the grid chooses exactly one action per step
-        assert sum(r["directions"].values()) == r["n_robots"] * r["steps"]
+        # counted over robots off their goal: the waits are the env's own count
+        assert r["directions"]["wait"] == r["waits"]
+        assert sum(r["directions"].values()) <= r["n_robots"] * r["steps"]
         assert list(r["directions"]) == ["wait", "N", "NE", "E", "SE", "S", "SW", "W", "NW"]
     # grid order: world, then policy, then seed
     assert [(r["world"], r["policy"], r["seed"]) for r in records[:4]] == [
@@ -57,8 +58,10 @@ def test_records_follow_the_schema(tiny, serial):
     assert {r["world_instance"] for r in records if r["world"] == "corridor"} == {"tiny-corridor"}
     # the first seed of each world x policy keeps its path, with T+1 positions
     assert len(paths) == 4
-    for p in paths:
-        assert p["seed"] == 0 and p["trajectory"].shape[1:] == (len(p["starts"]), 2)
+    for p, r in zip(paths, (r for r in records if r["seed"] == 0), strict=True):
+        assert p["seed"] == 0 and p["trajectory"].shape == (r["steps"] + 1, r["n_robots"], 2)
+        off_goal = np.any(p["trajectory"][:-1] != p["goals"][None], axis=-1) & p["present"][:-1]
+        assert sum(r["directions"].values()) == int(off_goal.sum())
 
 
 def test_records_do_not_depend_on_worker_count(tiny, serial):

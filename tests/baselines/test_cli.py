@@ -110,6 +110,10 @@ def test_sweep_command(capsys, tmp_path):
     assert len(read_records(out_dir / "records.jsonl")) == 8
     assert (out_dir / "figures" / "kpis_open.png").is_file()
     assert "compromise" in (out_dir / "sweep.md").read_text()
+    # the file's variant runs too, into a subdirectory named after it
+    variant = read_records(out_dir / "sorted_order" / "records.jsonl")
+    assert [r["policy"] for r in variant] == ["allow_wait=true", "allow_wait=false"]
+    assert "order=sorted" in variant[0]["policy_spec"]
 
 
 def test_worlds_commands(capsys, tmp_path):
@@ -170,6 +174,16 @@ def test_bad_yaml_field_names_file_field_and_line(capsys, tmp_path):
     assert code == 2
     assert f"{path}: field 'env.connectivity' (line 6)" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_policy_rejecting_a_world_is_bad_input_before_any_episode(capsys, tmp_path):
+    path = tmp_path / "prio.yaml"
+    path.write_text("worlds: ['thesis:rows=10,cols=20,n_robots=4']\n"
+                    "policies: [{name: weighted, policy: planner, options: {priority: [1, 2]}}]\n")
+    code, _, err = run_cli(capsys, "bench", str(path), "--out", str(tmp_path / "out"))
+    assert code == 2
+    assert "policy 'weighted' cannot run on world 'thesis:rows=10,cols=20,n_robots=4'" in err
+    assert "4 robots" in err and not (tmp_path / "out").exists()
 
 
 def test_argument_errors_exit_2(capsys):

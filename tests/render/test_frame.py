@@ -140,6 +140,10 @@ def test_finished_robots_are_not_drawn_and_their_goal_is_filled(cs):
     goal = cell(frame, cs, *WORLD.goals[0])
     inner = goal[1:-1, 1:-1] if cs >= 8 else goal  # inside the grid lines
     assert (inner == look.GOAL_REACHED).all()
+    if cs >= 8:  # grid lines shaded like every other cell's; the goal is in the last column
+        line = (np.array(look.GOAL_REACHED) * look.GRID_SHADE).astype(int)
+        assert (goal[0] == line).all() and (goal[:, 0] == line).all() and (goal[:, -1] == line).all()
+        assert (goal[-1, 1:-1] == look.GOAL_REACHED).all()  # not the last row: no line at the bottom
     bare = r.draw(positions, np.array([False, True]))  # the same without trails
     assert np.array_equal(cell(frame, cs, 0, 7), cell(bare, cs, 0, 7))  # no trail for the finished robot
     assert not np.array_equal(cell(frame, cs, 1, 4), cell(bare, cs, 1, 4))  # the active one has one

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 import imageio.v3 as iio
@@ -49,7 +51,7 @@ def test_mp4_keeps_even_sizes_and_accepts_a_4d_array_and_a_generator(tmp_path):
     given = np.stack(frames(4, 24, 32))
     _, back = read_mp4(video.save(given, tmp_path / "a.MP4", fps=5))
     assert len(back) == 4 and back[0].shape == (24, 32, 3)
-    _, back = read_mp4(video.save((f for f in given), tmp_path / "b.mp4"))
+    _, back = read_mp4(video.save((f for f in given), tmp_path / "b.mp4", fps=np.int64(4)))
     assert len(back) == 4
 
 
@@ -116,6 +118,15 @@ def test_a_failure_midway_keeps_the_old_file_and_leaves_no_temporary(tmp_path, e
     with pytest.raises(KeyboardInterrupt):
         video.save(interrupted(), target)
     assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]
+
+
+def test_the_video_gets_the_usual_file_mode(tmp_path):
+    old = os.umask(0o022)
+    try:
+        out = video.save(frames(2), tmp_path / "run.mp4")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o644  # not the 0600 of a private temporary file
 
 
 def test_overwrites_an_existing_file_once_complete(tmp_path):
