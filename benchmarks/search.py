@@ -206,7 +206,9 @@ def main(argv=None) -> None:
     if pyastar2d is None:
         print("pyastar2d is not installed (`pip install pyastar2d`): its column is skipped")
     else:
-        print(f"pyastar2d {getattr(pyastar2d, '__version__', '(version unknown)')} found")
+        from importlib.metadata import version
+
+        print(f"pyastar2d {version('pyastar2d')} found")
     if scipy_dijkstra is None:
         print("scipy is not installed: its column and the cost checks are skipped")
     print(f"kernel warm-up (cache load or compile): {warm_up(GridGraph(np.zeros((2, 2), dtype=bool))):.2f} s")

@@ -255,11 +255,9 @@ class SwarmParallelEnv(ParallelEnv):
         n = self.n_robots
         if len(actions) == len(self.agents) and list(actions) == self.agents:
             values = np.asarray(list(actions.values()))
-            if values.dtype != np.int64 and values.dtype.kind in "iub":
-                values = values.astype(np.int64)
-            elif values.dtype.kind == "f" and np.array_equal(values, values.astype(np.int64)):
-                values = values.astype(np.int64)
-            if values.dtype == np.int64:
+            if values.dtype.kind in "iufb":  # strings, objects, complex: the per-agent path decides
+                if values.dtype.kind != "f" and values.dtype != np.int64:
+                    values = values.astype(np.int64)
                 joint = self._stepper.scatter(self._live, values, present)
                 if joint is not None:
                     return joint
@@ -312,7 +310,7 @@ class SwarmParallelEnv(ParallelEnv):
         # Positions come from a table of (row, col) tuples, one per cell: immutable, so sharing
         # them is safe, and it spares the garbage collector a thousand new tuples per step.
         cells = self._cell_tuples
-        positions = [cells[k] for k in (pos[:, 0] * self.grid_shape[1] + pos[:, 1]).tolist()]
+        positions = list(map(cells.__getitem__, (pos[:, 0] * self.grid_shape[1] + pos[:, 1]).tolist()))
         infos = {
             a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
             for a, p, g, ag, m, rf in zip(agents, positions, goal_cells, on_goal.tolist(), masks,

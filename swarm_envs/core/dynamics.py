@@ -122,14 +122,15 @@ def _joint_step(positions, actions, present, move_masks, deltas, occ, claims, mo
 
 @numba.njit(cache=True, nogil=True)
 def _scatter_actions(rows, values, present, n_actions, joint):
-    """``joint[rows[j]] = values[j]`` for robots on the grid; False if any value is out of range."""
+    """``joint[rows[j]] = values[j]`` for robots on the grid; False if a value is not an action
+    (out of range, fractional or NaN)."""
     joint[:] = 0
     for j in range(rows.shape[0]):
         a = values[j]
-        if a < 0 or a >= n_actions:
+        if not (a >= 0 and a < n_actions) or a != np.floor(a):
             return False
         if present[rows[j]]:
-            joint[rows[j]] = a
+            joint[rows[j]] = int(a)
     return True
 
 
@@ -143,8 +144,8 @@ class JointStepper:
         self._claims = np.zeros(h * w, dtype=np.int32)
 
     def scatter(self, rows: np.ndarray, values: np.ndarray, present: np.ndarray) -> np.ndarray | None:
-        """(N,) int64 joint action from the actions of robots ``rows``; others (and robots off the
-        grid) wait. None if a value is not an action, for the caller to report."""
+        """(N,) int64 joint action from the actions (int64 or float ``values``) of robots ``rows``; others
+        (and robots off the grid) wait. None if a value is not an action, for the caller to report."""
         joint = np.empty(len(present), dtype=np.int64)
         ok = _scatter_actions(rows, values, present, len(self.deltas), joint)
         return joint if ok else None

@@ -2,8 +2,9 @@
 
 The heap is one ``(capacity, 3)`` float64 array, a row per entry: ``(key, tie, node)``. One
 row is 24 contiguous bytes, so a sift step touches one cache line instead of one per field
-(a structure of arrays measured about 1.5x slower on 1024 x 1024 grids). ``node`` is a flat
-cell index ``row * W + col``, exact in a float64 for any grid that fits in memory.
+(four separate arrays with an insertion counter made heap A* about 1.5x slower on
+1024 x 1024 grids). ``node`` is a flat cell index ``row * W + col``, exact in a float64 for
+any grid that fits in memory.
 
 Entries are ordered lexicographically by ``(key, tie, node)``. Among the live entries this
 order is total: a node is pushed again only when its key strictly decreases, so two entries

@@ -189,3 +189,5 @@ def test_actions_in_any_form_give_the_same_step():
         env.step({**base, "robot_2": 1.5})
     with pytest.raises(ValueError, match="robot_5: action -1"):
         env.step({**base, "robot_5": -1})
+    with pytest.raises(ValueError, match="robot_0: action '3'"):
+        env.step({**base, "robot_0": "3"})
