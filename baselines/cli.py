@@ -195,11 +195,14 @@ def _out_dir(args, name: str) -> Path:
 
 def cmd_bench(args) -> int:
     from baselines.bench import preflight, run_experiment, write_bench_outputs
-    from baselines.experiment import load_experiment
+    from baselines.experiment import experiment_kind, load_experiment
     from baselines.summary import markdown, summarize
 
     _check_backend(args)
-    experiment = load_experiment(_existing_file(args.experiment, "experiment file"))
+    path = _existing_file(args.experiment, "experiment file")
+    if experiment_kind(path) == "search":
+        return _bench_search(args, path)
+    experiment = load_experiment(path)
     if args.seeds is not None:
         experiment = dataclasses.replace(experiment, seeds=experiment.seeds[:args.seeds])
     out = _out_dir(args, experiment.name)
@@ -210,6 +213,26 @@ def cmd_bench(args) -> int:
                                     address=args.address, progress=not args.no_progress)
     written = write_bench_outputs(out, experiment, records, paths, figures=not args.no_figures)
     _print(markdown(summarize(records), title=experiment.name).rstrip())
+    _print(f"wrote {len(written)} files to {out}/ (records.jsonl, summary.md, summary.csv"
+           + (", figures/" if not args.no_figures else "") + ")")
+    return 0
+
+
+def _bench_search(args, path: Path) -> int:
+    """A graph-search experiment (``search:``, no ``policies:``): planners x worlds x seeds, no episodes."""
+    from baselines import search_experiment as search
+
+    if args.backend != "local":
+        raise UsageError(f"{path}: a search experiment runs on local worker processes only; "
+                         f"drop --backend {args.backend}")
+    experiment = search.load_search_experiment(path)
+    if args.seeds is not None:
+        experiment = search.with_seeds(experiment, args.seeds)
+    out = _out_dir(args, experiment.name)
+    _print(search.headline(experiment))
+    records = search.run_search(experiment, workers=args.workers, progress=not args.no_progress)
+    written = search.write_outputs(out, experiment, records, figures=not args.no_figures)
+    _print(search.markdown(experiment, search.summarize(experiment, records)).rstrip())
     _print(f"wrote {len(written)} files to {out}/ (records.jsonl, summary.md, summary.csv"
            + (", figures/" if not args.no_figures else "") + ")")
     return 0
@@ -350,11 +373,15 @@ number of workers or the backend; re-running gives identical records except timi
 
 experiment YAML: name, description, seeds: {start, count}, max_steps, env: {EnvConfig fields},
 worlds: [{name, world}], policies: [{name, policy, options}].
+A file with 'search: {planners, weights, repeats}' instead of 'policies' is a single-robot graph
+search experiment (thesis chapter 3; schema in baselines/search_experiment.py): it times each
+planner on every robot of every world and seed and writes the same kinds of files.
 
 examples:
   swarm-envs bench configs/experiments/ch4_controllers.yaml
   swarm-envs bench tests/data/configs/tiny_bench.yaml --workers 2 --out /tmp/tiny
   swarm-envs bench configs/experiments/ch5_compare.yaml --seeds 3   # a quick look: 3 seeds
+  swarm-envs bench configs/experiments/ch3_search.yaml   # Dijkstra vs A*, weighted A* (Tables 3.4-3.7)
   swarm-envs bench my.yaml --backend ray                 # a local Ray, or --address HOST:PORT"""
 
 EPILOG_SWEEP = """Runs the full grid of one policy's options (worlds x grid points x seeds) and reports, per

@@ -20,6 +20,10 @@ Experiment file::
 Sweep file: the same ``name``, ``description``, ``seeds``, ``max_steps``, ``env`` and
 ``worlds``, then ``policy`` (one kind), ``base`` (options shared by every point) and
 ``grid`` (``{option: [values]}``; the sweep runs their full product).
+
+A file with a ``search:`` section instead of ``policies:`` is a single-robot graph-search
+experiment (thesis chapter 3), loaded and run by ``baselines.search_experiment``;
+``experiment_kind`` tells the three kinds apart.
 """
 
 from __future__ import annotations
@@ -375,6 +379,17 @@ def _common(doc: _Doc, fields: _Fields, default_name: str) -> dict[str, Any]:
     }
 
 
+def experiment_kind(path: str | os.PathLike) -> str:
+    """``"search"`` (a ``search:`` section and no ``policies:``; see baselines.search_experiment),
+    ``"sweep"`` (``policy``/``grid``) or ``"episodes"``: which loader and runner a file needs."""
+    data = _read(path).data
+    if "search" in data and "policies" not in data:
+        return "search"
+    if ("policy" in data or "grid" in data) and "policies" not in data:
+        return "sweep"
+    return "episodes"
+
+
 def load_experiment(path: str | os.PathLike) -> Experiment:
     """The experiment file at ``path``, checked; ExperimentError naming file, field and line."""
     doc = _read(path)
@@ -382,6 +397,12 @@ def load_experiment(path: str | os.PathLike) -> Experiment:
     if "policy" in data or "grid" in data:
         raise doc.error((), "this looks like a sweep file (it has 'policy'/'grid'); run it with "
                         "'swarm-envs sweep'")
+    if "search" in data:
+        if "policies" in data:
+            raise doc.error(("search",), "an experiment has either 'policies' (episodes) or 'search' "
+                            "(single-robot graph search), not both; split it into two files")
+        raise doc.error((), "this is a graph-search experiment (it has 'search' and no 'policies'); load it "
+                        "with baselines.search_experiment.load_search_experiment")
     _check_fields(doc, data, EXPERIMENT_FIELDS)
     common = _common(doc, _Fields((data, ())), Path(doc.source).stem)
     if "policies" not in data:

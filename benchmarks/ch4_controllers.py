@@ -10,6 +10,12 @@ for every seed (the controller is deterministic), so each is run once per policy
 
     python benchmarks/ch4_controllers.py [--config PATH] [--seeds N] [--max-steps T]
                                          [--on-goal stay|finish] [--connectivity 4|8] [--tables]
+                                         [--worlds NAME,...] [--avoid-goals file|off|on|both]
+
+``--worlds`` keeps the world entries whose name or world string contains one of the given
+substrings. ``--avoid-goals`` sets PlannerController's ``avoid_goals`` option on every planner
+policy (``both``: each policy twice, plain and with ``+goals`` appended to its name), for the
+stay-mode comparison of the option against the thesis' controller.
 
 ``--tables`` first replays the thesis' Table 4.1 (two robots sharing cells from step 3 on)
 through the waiting controller and prints the resolved paths in Table 4.2's layout.
@@ -33,7 +39,10 @@ if str(REPO) not in sys.path:
 from baselines.bench import make_env  # noqa: E402
 from baselines.experiment import load_experiment  # noqa: E402
 from baselines.policy import run_episode  # noqa: E402
+from baselines.registry import PolicySpec  # noqa: E402
 from swarm_envs.worlds import resolve  # noqa: E402
+
+AVOID_CHOICES = ("file", "off", "on", "both")
 
 THESIS = {
     "thesis:rows=10,cols=20,n_robots=4": (
@@ -43,11 +52,12 @@ THESIS = {
     "thesis:rows=10,cols=20,n_robots=7": "Thesis world 2.3, Table 3.5 steps: Dijkstra 21, A* 20.",
     "crossing-flows": "Thesis world 2.4, Table 3.5 steps: Dijkstra 19, A* 20 (waiting).",
     "corridor-head-on": (
-        "Thesis world 2.5: Dijkstra + waiting deadlocks (Table 3.5 '-', Fig. 4.1); A* 10 steps; "
-        "replanning changes one robot's path, bypassing both, and both solve it (Fig. 4.4)."),
+        "Thesis world 2.5: Dijkstra + waiting deadlocks (Table 3.5 '-', Fig. 4.1); replanning changes "
+        "one robot's path, bypassing both, and both solve it (Fig. 4.4). Table 3.5's A* run (10 steps) "
+        "is not reproduced: our A* is optimal like Dijkstra and sends both robots head-on too."),
     "narrow-passage": (
-        "Thesis world 3.3b: bypassing deadlocks for lack of space (Fig. 4.2), replanning solves it "
-        "(Fig. 4.5)."),
+        "Thesis world 3.3b: bypassing deadlocks several robots for lack of space (Fig. 4.2), "
+        "replanning solves it (Fig. 4.5)."),
 }
 
 
@@ -77,14 +87,38 @@ def median(values) -> float:
     return float(np.median(values)) if len(values) else float("nan")
 
 
-def run(config: Path, seeds: int | None, max_steps: int | None, overrides: dict) -> list[dict]:
+def policy_variants(policies, avoid_goals: str) -> list[tuple[str, PolicySpec]]:
+    """(name, spec) per policy run; ``avoid_goals`` as in the module docstring."""
+    if avoid_goals not in AVOID_CHOICES:
+        raise ValueError(f"--avoid-goals must be one of {AVOID_CHOICES}, got {avoid_goals!r}")
+    out = []
+    for pol in policies:
+        spec = pol.spec
+        if avoid_goals == "file" or spec.kind != "planner":
+            out.append((pol.name, spec))
+            continue
+        values = {"off": (False,), "on": (True,), "both": (False, True)}[avoid_goals]
+        for value in values:
+            name = pol.name + ("+goals" if value and avoid_goals == "both" else "")
+            out.append((name, PolicySpec("planner", {**dict(spec.options), "avoid_goals": value})))
+    return out
+
+
+def run(config: Path, seeds: int | None, max_steps: int | None, overrides: dict,
+        worlds: tuple[str, ...] = (), avoid_goals: str = "file") -> list[dict]:
     experiment = load_experiment(config)
+    policies = policy_variants(experiment.policies, avoid_goals)
+    entries = [e for e in experiment.worlds
+               if not worlds or any(w in e.name or w in str(e.world) for w in worlds)]
+    if not entries:
+        raise SystemExit(f"--worlds {','.join(worlds)}: no world entry of {config} matches; entries: "
+                         f"{', '.join(e.name for e in experiment.worlds)}")
     env_fields = {**experiment.env_fields(), **overrides}
     if max_steps is not None:
         env_fields["max_steps"] = max_steps
     seed_list = experiment.seeds if seeds is None else tuple(range(seeds))
     records = []
-    for entry in experiment.worlds:
+    for entry in entries:
         env = None
         seen = set()
         for seed in seed_list:
@@ -94,11 +128,11 @@ def run(config: Path, seeds: int | None, max_steps: int | None, overrides: dict)
             seen.add(world)
             if env is None:
                 env = make_env(world, env_fields)
-            for pol in experiment.policies:
-                policy = pol.spec.build()
+            for name, spec in policies:
+                policy = spec.build()
                 result = run_episode(env, policy, seed=seed, options={"world": world})
                 rec = result.record()
-                rec.update(world_entry=entry.world, world_name=entry.name, policy=pol.name, seed=seed)
+                rec.update(world_entry=entry.world, world_name=entry.name, policy=name, seed=seed)
                 records.append(rec)
     return records
 
@@ -132,6 +166,9 @@ def main(argv=None) -> int:
     ap.add_argument("--on-goal", choices=("stay", "finish"), default=None)
     ap.add_argument("--connectivity", type=int, choices=(4, 8), default=None)
     ap.add_argument("--tables", action="store_true", help="print the Table 4.1/4.2 reproduction first")
+    ap.add_argument("--worlds", default="", help="comma-separated substrings of the world entries to run")
+    ap.add_argument("--avoid-goals", choices=AVOID_CHOICES, default="file",
+                    help="PlannerController avoid_goals on every planner policy (both: plain and +goals)")
     args = ap.parse_args(argv)
     if args.tables:
         print(tables_4_1_and_4_2())
@@ -141,9 +178,11 @@ def main(argv=None) -> int:
     if args.connectivity:
         overrides["connectivity"] = args.connectivity
     t0 = time.perf_counter()
-    records = run(args.config, args.seeds, args.max_steps, overrides)
+    worlds = tuple(w.strip() for w in args.worlds.split(",") if w.strip())
+    records = run(args.config, args.seeds, args.max_steps, overrides, worlds, args.avoid_goals)
     policies = list(dict.fromkeys(r["policy"] for r in records))
     print(f"# Chapter 4 controllers ({args.config.name}; {overrides or 'file env'}; "
+          f"avoid_goals {args.avoid_goals}; "
           f"{len(records)} episodes, {time.perf_counter() - t0:.0f} s)\n")
     print("Success, deadlock: rates over episodes; makespan, sum of costs, path length: medians over "
           "successful episodes; waits, replans: means; conflicts: median count in the original plans.\n")

@@ -138,19 +138,23 @@ def print_table(name, label, world, keys, points, rows, n_seeds, max_steps) -> N
 
 
 def print_contrasts(keys, points, rows) -> None:
-    """For the categorical variants, the pooled effect over all other grid values."""
-    for key in ("order", "allow_wait", "target_metric"):
-        if key not in keys:
-            continue
+    """For each categorical key, its effect pooled over the numeric grid values, separately for
+    every combination of the other categorical keys (so metrics or orders are not mixed)."""
+    cats = [k for k in ("target_metric", "order", "allow_wait") if k in keys]
+    for key in cats:
         j = keys.index(key)
-        parts = []
-        for value in dict.fromkeys(p[j] for p in points):
-            sel = [r for p, r in zip(points, rows, strict=True) if p[j] == value]
-            its = [r["iterations"] for r in sel if np.isfinite(r["iterations"])]
-            parts.append(f"{key}={value}: success {np.mean([r['success'] for r in sel]):.2f}, "
-                         f"ISR {np.mean([r['isr'] for r in sel]):.2f}, median of medians iterations "
-                         f"{fmt(float(np.median(its))) if its else '-'}")
-        print("\n> " + "; ".join(parts))
+        others = [keys.index(k) for k in cats if k != key]
+        for group in dict.fromkeys(tuple(p[o] for o in others) for p in points):
+            parts = []
+            for value in dict.fromkeys(p[j] for p in points):
+                sel = [r for p, r in zip(points, rows, strict=True)
+                       if p[j] == value and tuple(p[o] for o in others) == group]
+                its = [r["iterations"] for r in sel if np.isfinite(r["iterations"])]
+                parts.append(f"{key}={value}: success {np.mean([r['success'] for r in sel]):.2f}, "
+                             f"ISR {np.mean([r['isr'] for r in sel]):.2f}, median iterations "
+                             f"{fmt(float(np.median(its))) if its else '-'}")
+            where = ", ".join(f"{keys[o]}={v}" for o, v in zip(others, group, strict=True))
+            print(f"\n> {where + ': ' if where else ''}" + "; ".join(parts))
 
 
 def main(argv: list[str] | None = None) -> None:

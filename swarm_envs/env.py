@@ -29,6 +29,9 @@ from swarm_envs.core.rewards import base_rewards
 from swarm_envs.core.state import TablesCache, WorldTables
 from swarm_envs.worlds.world import World
 
+# Grids up to this many cells keep a table of (row, col) tuples for the infos (~60 bytes a cell).
+_CELL_TUPLES_MAX = 512 * 512
+
 
 def _resolve_world_source(world: Any):
     """A World, or an object with ``sample(seed)``, ``n_robots`` and ``shape`` (a WorldSpec)."""
@@ -157,8 +160,8 @@ class SwarmParallelEnv(ParallelEnv):
                                                self._tables.first_moves, self._tables.move_masks)
         self._stepper = JointStepper(self._tables.move_masks, self._deltas)
         self._goal_cells = [tuple(g) for g in world.goals.tolist()]
-        if self._cell_tuples is None:
-            h, w = self.grid_shape
+        h, w = self.grid_shape
+        if self._cell_tuples is None and h * w <= _CELL_TUPLES_MAX:
             self._cell_tuples = [(r, c) for r in range(h) for c in range(w)]
         n = self.n_robots
         self._pos = world.starts.astype(np.int64).copy()
@@ -310,7 +313,10 @@ class SwarmParallelEnv(ParallelEnv):
         # Positions come from a table of (row, col) tuples, one per cell: immutable, so sharing
         # them is safe, and it spares the garbage collector a thousand new tuples per step.
         cells = self._cell_tuples
-        positions = list(map(cells.__getitem__, (pos[:, 0] * self.grid_shape[1] + pos[:, 1]).tolist()))
+        if cells is not None:
+            positions = list(map(cells.__getitem__, (pos[:, 0] * self.grid_shape[1] + pos[:, 1]).tolist()))
+        else:
+            positions = list(map(tuple, pos.tolist()))
         infos = {
             a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
             for a, p, g, ag, m, rf in zip(agents, positions, goal_cells, on_goal.tolist(), masks,

@@ -27,6 +27,19 @@ path length), freezes the robots involved and lets the others finish; executing 
 the frozen robots wait and the episode ends by truncation. Priorities: ``"index"`` (robot 0
 first, the thesis' choice) or one weight per robot (larger first, ties by index).
 
+Stay mode and other robots' goals (``avoid_goals``): a robot resting on its goal never
+moves again, so waiting cannot get past it (a ``rest`` conflict) and, with the thesis' one
+replan per robot spent, the robot behind it deadlocks; on the thesis' random worlds, whose
+goals all lie in the last column, this costs a fifth to two fifths of the episodes.
+``avoid_goals=True`` (stay mode only; in finish mode arrived robots leave the grid) makes
+three changes: (1) every path, first plans and replans, is searched with the other robots'
+goal cells blocked and falls back to the plain search where no such path exists (a goal in
+a dead end or in the only passage); (2) replans also treat every robot already resting as
+an obstacle; (3) a ``rest`` conflict gets a replan round the resting robots even after the
+robot's one replan is spent -- once per resting cell, so at most N - 1 extra replans per
+robot and the sweep stays bounded. ``wait`` still never changes cells. The default
+(``False``) is the thesis' controller (sections 4.1-4.3, one replan per robot).
+
 What ``reset`` reads from the (unwrapped, already reset) environment: ``env.world.goals``,
 ``env.tables.grid`` (the grid graph with the episode's connectivity and corner rule, so the
 plans are moves the environment accepts), ``env.positions`` and ``env.present`` (start
@@ -49,6 +62,7 @@ import numpy as np
 
 from baselines.scripted.conflicts import (
     KINDS,
+    REST,
     Conflict,
     PlanStack,
     find_conflicts,
@@ -129,6 +143,7 @@ class _Counters:
     searches: int = 0
     replans: int = 0
     replan_failures: int = 0
+    rest_replans: int = 0
     waits_inserted: int = 0
     conflicts_found: int = 0
     conflicts_resolved: int = 0
@@ -138,22 +153,26 @@ class PlannerController:
     """Planner + centralized controller (thesis ch. 4); see the module docstring.
 
     ``PlannerController(planner="astar", strategy="wait", priority="index", a=0.5,
-    heuristic="octile")``; the search options are the chosen planner's (``queue``,
+    heuristic="octile", avoid_goals=False)``; the search options are the chosen planner's (``queue``,
     ``heuristic``, ``a`` for A*; ``queue`` for Dijkstra; ``heuristic`` for bidirectional).
     """
 
     def __init__(self, *, planner: str = "astar", strategy: str = "wait",
-                 priority: str | Sequence[float] = "index", **search_options: Any) -> None:
+                 priority: str | Sequence[float] = "index", avoid_goals: bool = False,
+                 **search_options: Any) -> None:
         if planner not in PLANNERS:
             raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
         if strategy not in STRATEGIES:
             raise ValueError(f"strategy must be one of {STRATEGIES}, got {strategy!r}")
+        if not isinstance(avoid_goals, (bool, np.bool_)):
+            raise ValueError(f"option 'avoid_goals' must be true or false, got {avoid_goals!r}")
         self.planner = planner
         self.strategy = strategy
+        self.avoid_goals = bool(avoid_goals)
         self.search_options = _check_search_options(planner, search_options)
         self._weights = _check_priority(priority)
         self.priority = priority if isinstance(priority, str) else tuple(float(w) for w in priority)
-        self.name = f"planner-{planner}-{strategy}"
+        self.name = f"planner-{planner}-{strategy}" + ("-avoid-goals" if avoid_goals else "")
         self._plans: Plans | None = None
         self._counters = _Counters()
         self._resyncs = 0
@@ -197,6 +216,11 @@ class PlannerController:
         self._grid = grid
         self._goals = np.asarray(goals, dtype=np.int64)
         self._on_goal = on_goal
+        # Goals are obstacles to plan around only where arrived robots stay on the grid.
+        self._avoid = self.avoid_goals and on_goal == "stay" and len(self._goals) > 1
+        self._goal_mask = np.zeros(grid.shape, dtype=bool)
+        if self._avoid:
+            self._goal_mask[self._goals[:, 0], self._goals[:, 1]] = True
         self._lut = action_table.delta_to_action_lut(connectivity)
         self._names = names
         self._index = {a: i for i, a in enumerate(names)}
@@ -246,6 +270,7 @@ class PlannerController:
             "searches": c.searches,
             "replans": c.replans,
             "replan_failures": c.replan_failures,
+            "rest_replans": c.rest_replans,
             "waits_inserted": c.waits_inserted,
             "conflicts_found": c.conflicts_found,
             "conflicts_resolved": c.conflicts_resolved,
@@ -274,6 +299,21 @@ class PlannerController:
         c.searches += 1
         return res
 
+    def _route(self, robot: int, start, hard=None):
+        """Search ``robot``'s path from ``start`` with the ``hard`` cells blocked (collision cell,
+        resting robots); with ``avoid_goals`` first also around the other robots' goals."""
+        hard = np.zeros((0, 2), dtype=np.int64) if hard is None else np.asarray(hard, dtype=np.int64)
+        goal = self._goals[robot]
+        if self._avoid:
+            soft = self._goal_mask.copy()
+            soft[goal[0], goal[1]] = False
+            soft[int(start[0]), int(start[1])] = False  # a robot may start on another's goal
+            res = self._search(self._grid.with_blocked(np.concatenate([np.argwhere(soft), hard])),
+                               start, goal)
+            if res.found:
+                return res
+        return self._search(self._grid.with_blocked(hard) if len(hard) else self._grid, start, goal)
+
     def _resync(self, infos: dict[str, dict]) -> None:
         n = len(self._goals)
         positions = self._plans.resolved.positions[:, min(self._t, self._plans.resolved.horizon - 1)].copy()
@@ -296,7 +336,7 @@ class PlannerController:
             if not present[i] or np.array_equal(starts[i], self._goals[i]):
                 original.append(starts[i][None].copy())
                 continue
-            res = self._search(self._grid, starts[i], self._goals[i])
+            res = self._route(i, starts[i])
             if not res.found:
                 raise ValueError(f"robot {i} ({self._names[i]}) cannot reach its goal "
                                  f"{tuple(map(int, self._goals[i]))} from {tuple(map(int, starts[i]))}")
@@ -328,6 +368,7 @@ class PlannerController:
         if not stay:
             present &= ends > 0
         replanned = np.zeros(n, dtype=bool)
+        avoided: list[set[tuple[int, int]]] = [set() for _ in range(n)]  # resting cells replanned round
         deadlocked = np.zeros(n, dtype=bool)
         arrival = np.where(ends == 0, 0, -1).astype(np.int64)
         history_pos = [pos.copy()]
@@ -369,17 +410,29 @@ class PlannerController:
                 progressed = False
                 for r in candidates:
                     cell = target[r].copy()
-                    if replanned[r] or np.array_equal(cell, self._goals[r]):
+                    cell_t = (int(cell[0]), int(cell[1]))
+                    if np.array_equal(cell, self._goals[r]):
+                        continue
+                    # avoid_goals: a resting robot never moves, so its cell earns a replan of its own.
+                    rest_replan = self._avoid and conf.kind == REST and cell_t not in avoided[r]
+                    if replanned[r] and not rest_replan:
                         continue
                     replanned[r] = True
-                    res = self._search(self._grid.with_blocked([cell]), pos[r], self._goals[r])
-                    cell_t = (int(cell[0]), int(cell[1]))
+                    if self._avoid:
+                        hard = np.concatenate([cell[None], pos[resting]])
+                        avoided[r].update((int(a), int(b)) for a, b in pos[resting])
+                        avoided[r].add(cell_t)
+                    else:
+                        hard = cell[None]
+                    res = self._route(r, pos[r], hard)
                     if res.found and len(res.path) > 1:
                         routes[r] = res.path
                         k[r] = 0
                         ends[r] = len(res.path) - 1
                         target[r] = res.path[1]
+                        budget += len(res.path)  # the new route's advances
                         c.replans += 1
+                        c.rest_replans += int(conf.kind == REST)
                         progressed = True
                         replanned_now = True
                         events.append(Event(t + 1, "replan", r, conf.b if r == conf.a else conf.a,

@@ -8,7 +8,7 @@ description: >-
   measured its MATLAB array implementations (Table 3.3: "Algorithms Tested (Method: Array)"),
   so the array queues come first; the heap kernels and bidirectional A* are listed beside.
   No controller runs here: steps are single-robot path lengths, without waiting.
-  Run with: python benchmarks/ch3_search.py
+  Run with: swarm-envs bench configs/experiments/ch3_search.yaml (or python benchmarks/ch3_search.py)
 seeds: {start: 0, count: 50}
 env:
   connectivity: 8

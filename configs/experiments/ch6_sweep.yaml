@@ -28,6 +28,10 @@ grid:
   w_flock: [1, 2, 5]
 variants:
   - name: target_threshold (Tables 6.10, 6.11)
+    # The thesis' own motion model (its BIOiB filter does not test corners): with the env's
+    # default no-corner-cutting rule the straight-line variant solves too few of these worlds.
+    env: {connectivity: 8, corner_cutting: true}
+    seeds: {start: 0, count: 10}
     worlds:
       - {name: "2.1 thesis 10x20 N=4", world: thesis-10x20-n4}
     grid:

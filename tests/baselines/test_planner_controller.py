@@ -10,7 +10,7 @@ from baselines import Policy, run_episode
 from baselines.scripted import PlannerController
 from baselines.scripted.conflicts import find_conflicts
 from swarm_envs.planning import GridGraph
-from swarm_envs.worlds import from_ascii, random_world, thesis_world
+from swarm_envs.worlds import from_ascii, named, random_world, thesis_world
 from tests.baselines.checks import trajectory_violations
 
 STRATEGIES = ("wait", "replan", "bypass")
@@ -283,3 +283,142 @@ def test_resynchronizes_after_a_disturbance():
     s = policy.stats()
     assert s["resyncs"] >= 1
     assert env.episode_metrics()["success"]
+
+
+# -- the catalog's hand-made thesis worlds: the outcomes the thesis reports ------------------------
+# success per strategy, for both planners and both on_goal modes (section 4.1-4.4, Figs. 4.1-4.5)
+THESIS_OUTCOMES = {
+    "corridor-head-on": {"wait": False, "replan": True, "bypass": True},  # world 2.5
+    "narrow-passage": {"wait": True, "replan": True, "bypass": False},  # world 3.3b
+}
+
+
+@pytest.mark.parametrize("on_goal,avoid_goals", [("stay", False), ("finish", False), ("stay", True)])
+@pytest.mark.parametrize("planner", ["dijkstra", "astar"])
+@pytest.mark.parametrize("name", sorted(THESIS_OUTCOMES))
+def test_catalog_world_reproduces_the_thesis_outcome(name, planner, on_goal, avoid_goals):
+    world = named(name)
+    env = swarm_envs.parallel_env(world=world, max_steps=60, on_goal=on_goal)
+    for strategy, solved in THESIS_OUTCOMES[name].items():
+        policy = PlannerController(planner=planner, strategy=strategy, avoid_goals=avoid_goals)
+        result = run_episode(env, policy, seed=0)
+        s = policy.stats()
+        assert bool(result.metrics["success"]) is solved, (strategy, s)
+        assert s["deadlock"] is (not solved), strategy
+        assert_clean(world, result)
+
+
+def test_corridor_head_on_wait_deadlocks_the_pair_replan_moves_one_bypass_both():
+    world = named("corridor-head-on")
+    _, policy, _ = run(world, "wait", planner="dijkstra", max_steps=30)
+    s = policy.stats()
+    assert s["deadlock_robots"] == [0, 1] and s["deadlock_cycles"] == [[0, 1]]  # A and B, head-on
+    meet = policy.plans.resolved.positions[[0, 1], s["deadlock_step"]]
+    assert np.all(meet[:, 0] == 4) and np.all((meet[:, 1] > 4) & (meet[:, 1] < 15))  # in the corridor
+    changed = {}
+    for strategy in ("replan", "bypass"):
+        _, policy, _ = run(world, strategy, planner="dijkstra")
+        plans = policy.plans
+        changed[strategy] = [i for i in range(world.n_robots)
+                             if not np.array_equal(dedup(plans.path(i)), plans.original[i])]
+    assert changed == {"replan": [1], "bypass": [0, 1]}  # Fig. 4.4b: one robot, Fig. 4.4c: both
+
+
+@pytest.mark.parametrize("planner", ["dijkstra", "astar"])
+def test_narrow_passage_bypass_deadlocks_in_front_of_the_wall(planner):
+    world = named("narrow-passage")
+    _, policy, _ = run(world, "bypass", planner=planner, max_steps=30)
+    s = policy.stats()
+    assert len(s["deadlock_robots"]) >= 2  # "a deadlock of multiple robots"
+    cells = policy.plans.resolved.positions[s["deadlock_robots"], s["deadlock_step"]]
+    assert np.all((cells[:, 1] >= 3) & (cells[:, 1] <= 8))  # at the passages' mouths, not in the open
+    # the robots of the deadlock replanned (bypassing made them turn to the other passage)
+    replanned = {e.robot for e in policy.plans.events if e.action == "replan"}
+    assert set(s["deadlock_robots"]) & replanned
+
+
+# -- avoid_goals: stay mode around the other robots' goals ------------------------------------------
+def test_avoid_goals_option_is_validated_and_named():
+    assert PlannerController(avoid_goals=True).name == "planner-astar-wait-avoid-goals"
+    with pytest.raises(ValueError, match="'avoid_goals' must be true or false"):
+        PlannerController(avoid_goals="yes")
+
+
+def test_avoid_goals_plans_round_a_goal_so_waiting_succeeds():
+    world = world_of("""
+......
+A.Bb.a
+......
+""")
+    _, policy, _ = run(world, "wait", max_steps=20)
+    assert policy.stats()["deadlock"]  # the thesis controller: B rests on b, A runs into it
+    policy = PlannerController(strategy="wait", avoid_goals=True)
+    env = swarm_envs.parallel_env(world=world, max_steps=20)
+    result = run_episode(env, policy, seed=0)
+    b = tuple(world.goals[1])
+    assert b not in {tuple(c) for c in policy.plans.original[0]}
+    assert result.metrics["success"] and policy.stats()["waits_inserted"] == 0
+    assert_clean(world, result)
+    # finish mode: B leaves the grid on arrival, so the option changes nothing there
+    env = swarm_envs.parallel_env(world=world, max_steps=20, on_goal="finish")
+    plain, avoid = PlannerController(strategy="wait"), PlannerController(strategy="wait", avoid_goals=True)
+    run_episode(env, plain, seed=0)
+    run_episode(env, avoid, seed=0)
+    assert all(np.array_equal(p, q) for p, q in zip(plain.plans.original, avoid.plans.original, strict=True))
+
+
+def test_avoid_goals_falls_back_to_the_plain_path_through_a_goal():
+    # b lies in the only way from A to a: the goal-avoiding search fails, the plain path is used.
+    world = world_of("""
+@@@@@@
+A.b..a
+@@@@@.
+B.....
+""")
+    env = swarm_envs.parallel_env(world=world, max_steps=20)
+    env.reset(seed=0)
+    plain, avoid = PlannerController(), PlannerController(avoid_goals=True)
+    plain.reset(env)
+    avoid.reset(env)
+    assert np.array_equal(plain.plans.original[0], avoid.plans.original[0])
+    assert tuple(world.goals[1]) in {tuple(c) for c in avoid.plans.original[0]}
+
+
+def test_avoid_goals_on_thesis_worlds_solves_more_and_rest_conflicts_get_a_replan():
+    solved = {False: 0, True: 0}
+    second_replans = []
+    for n_robots in (5, 7):
+        for seed in range(10):
+            world = thesis_world(10, 20, n_robots, seed=seed)
+            env = swarm_envs.parallel_env(world=world, max_steps=120)
+            env.reset(seed=seed)
+            for avoid in (False, True):
+                policy = PlannerController(strategy="replan", avoid_goals=avoid)
+                policy.reset(env)
+                s = policy.stats()
+                solved[avoid] += int(not s["deadlock"])
+                if not avoid:
+                    assert s["rest_replans"] == 0  # the thesis' one replan per robot
+                    continue
+                replans = [e for e in policy.plans.events if e.action == "replan"]
+                robots = [e.robot for e in replans]
+                second_replans += [e for k, e in enumerate(replans) if e.robot in robots[:k]]
+    assert solved[True] > solved[False]
+    # beyond the one replan per robot, only a robot running into a resting one replans again
+    assert second_replans and all(e.conflict == "rest" for e in second_replans)
+
+
+@pytest.mark.parametrize("strategy", STRATEGIES)
+def test_avoid_goals_executes_cleanly_and_wait_keeps_its_cells(strategy):
+    for seed, n in ((0, 8), (1, 20)):
+        world = random_world(16, 16, n, 0.1, seed=seed)
+        env = swarm_envs.parallel_env(world=world, max_steps=60)
+        policy = PlannerController(strategy=strategy, avoid_goals=True)
+        result = run_episode(env, policy, seed=seed)
+        assert_clean(world, result)
+        s = policy.stats()
+        assert result.metrics["success"] == (not s["deadlock"] and policy.plans.resolved.makespan <= 60)
+        if strategy == "wait":
+            for i in range(n):
+                cells = dedup(policy.plans.path(i))
+                assert np.array_equal(cells, policy.plans.original[i][: len(cells)])

@@ -120,3 +120,15 @@ def test_load_errors_name_the_file(tmp_path):
     junk.write_text("not a zip")
     with pytest.raises(ValueError, match="junk.zip: not a stable-baselines3 model"):
         LearnedPolicy.load(junk)
+
+
+def test_seeded_training_repeats_bit_for_bit(tmp_path):
+    import torch
+
+    from baselines.rl.train import train
+
+    cfg = TrainConfig.from_dict({**yaml.safe_load(SMOKE), "total_timesteps": 300, "eval": None})
+    a = LearnedPolicy.load(train(cfg, tmp_path / "a", progress=False) / MODEL_FILE).policy.state_dict()
+    b = LearnedPolicy.load(train(cfg, tmp_path / "b", progress=False) / MODEL_FILE).policy.state_dict()
+    assert a.keys() == b.keys()
+    assert all(torch.equal(a[k], b[k]) for k in a)

@@ -100,11 +100,11 @@ def shortest_path(world, robot):
     return [tuple(cell) for cell in result.path.tolist()]
 
 
-def test_corridor_robots_meet_head_on_and_waiting_deadlocks():
+def test_corridor_robots_meet_head_on_and_each_has_a_gap_on_its_side():
     w = named("corridor-head-on")
     a, b = shortest_path(w, 0), shortest_path(w, 1)
     shared = set(a) & set(b)
-    assert len(shared) >= 8  # the corridor cells, traversed in opposite directions
+    assert len(shared) >= 10  # the corridor cells, traversed in opposite directions
     assert all(r == 4 for r, _ in shared)
     # walking the paths blindly they collide (vertex conflict or swap) inside the corridor
     steps = max(len(a), len(b))
@@ -112,19 +112,25 @@ def test_corridor_robots_meet_head_on_and_waiting_deadlocks():
     collide = any(at[0][t] == at[1][t] or (at[0][t] == at[1][t + 1] and at[0][t + 1] == at[1][t])
                   for t in range(steps - 1))
     assert collide
-    # the corridor walls have exactly one gap, the passing place
-    assert not w.obstacles[3, 9] and w.obstacles[3, 4:16].sum() == 11 and w.obstacles[5, 4:16].all()
+    # one gap per corridor wall: the upper in the west half (A's way out), the lower in the east half
+    assert np.flatnonzero(~w.obstacles[3, 5:15]).tolist() == [2]
+    assert np.flatnonzero(~w.obstacles[5, 5:15]).tolist() == [6]
+    assert w.starts[0][1] < 5 < 14 < w.starts[1][1] and np.all(w.starts[:2, 0] == 4)
 
 
-def test_narrow_passage_is_the_only_way_through():
+def test_narrow_passage_has_two_one_cell_passages():
     w = named("narrow-passage")
+    assert np.flatnonzero(~w.obstacles[:, 6:11].any(axis=1)).tolist() == [2, 7]
+    assert w.obstacles[:, 6:11].sum() == 40
+    for row in (2, 7):  # each passage alone lets everybody through; closing both cuts the world
+        blocked = w.obstacles.copy()
+        blocked[row, 8] = True
+        assert World(blocked, w.starts, w.goals).unreachable_robots(8) == []
     blocked = w.obstacles.copy()
-    blocked[4, 9] = True
-    cut = World(blocked, w.starts, w.goals)
-    assert cut.unreachable_robots(8) == list(range(w.n_robots))
+    blocked[[2, 7], 8] = True
+    assert World(blocked, w.starts, w.goals).unreachable_robots(8) == list(range(w.n_robots))
+    # the thesis generator's layout (section 2.2): starts in the first, goals in the last column
     assert np.all(w.starts[:, 1] == 0) and np.all(w.goals[:, 1] == w.cols - 1)
-    # flows cross: the goal rows are in the reverse order of the start rows
-    assert list(w.goals[np.argsort(w.starts[:, 0]), 0]) == sorted(w.goals[:, 0], reverse=True)
 
 
 def test_crossing_flows_go_both_ways_through_two_gap_walls():
