@@ -29,16 +29,21 @@ first, the thesis' choice) or one weight per robot (larger first, ties by index)
 
 Stay mode and other robots' goals (``avoid_goals``): a robot resting on its goal never
 moves again, so waiting cannot get past it (a ``rest`` conflict) and, with the thesis' one
-replan per robot spent, the robot behind it deadlocks; on the thesis' random worlds, whose
-goals all lie in the last column, this costs a fifth to two fifths of the episodes.
+replan per robot spent, the robot behind it deadlocks. On the thesis' random worlds, whose
+goals all lie in the last column, stay-mode success is 58-82 % against 88-100 % in finish
+mode (``benchmarks/ch4_controllers.py``, 50 seeds).
 ``avoid_goals=True`` (stay mode only; in finish mode arrived robots leave the grid) makes
 three changes: (1) every path, first plans and replans, is searched with the other robots'
 goal cells blocked and falls back to the plain search where no such path exists (a goal in
 a dead end or in the only passage); (2) replans also treat every robot already resting as
 an obstacle; (3) a ``rest`` conflict gets a replan round the resting robots even after the
 robot's one replan is spent -- once per resting cell, so at most N - 1 extra replans per
-robot and the sweep stays bounded. ``wait`` still never changes cells. The default
-(``False``) is the thesis' controller (sections 4.1-4.3, one replan per robot).
+robot and the sweep stays bounded. ``wait`` still never changes cells. Measured (50 seeds,
+``--avoid-goals both``): thesis worlds N = 4, 5, 7 gain 6-14 points (to 68-90 %), random
+16 x 16 worlds with 8 robots A* wait 32 -> 74 %, replan 90 -> 100 %. What remains are goals
+in dead ends that only an arrival order could serve. The default (``False``) is the thesis'
+controller (sections 4.1-4.3: one replan per robot, later conflicts wait), which the
+chapter-4 comparison and the catalog's thesis worlds reproduce.
 
 What ``reset`` reads from the (unwrapped, already reset) environment: ``env.world.goals``,
 ``env.tables.grid`` (the grid graph with the episode's connectivity and corner rule, so the
