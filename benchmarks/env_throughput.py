@@ -358,7 +358,7 @@ def main(argv: list[str] | None = None) -> int:
     print(HEADER)
     print("|" + "---|" * (HEADER.count("|") - 1))
     rows = run_table(args)
-    result = {"table": rows}
+    result = {"clock": args.clock, "density": DENSITY, "obs_radius": OBS_RADIUS, "table": rows}
     if not args.no_scaling:
         points = run_scaling(args)
         result["scaling"] = points

@@ -324,6 +324,15 @@ class SwarmParallelEnv(ParallelEnv):
         }
         return obs, infos
 
+    def _observations(self, agents: list[str] | None = None) -> dict[str, np.ndarray]:
+        """Observation dict of ``agents`` (default: the live ones), without infos; for tools and tests."""
+        if agents is None:
+            agents, rows = self.agents, self._live
+        else:
+            rows = np.array([self.agent_name_mapping[a] for a in agents], dtype=np.int64)
+        windows = self._obs_builder.build(self._pos, self._world.goals, self._present, rows)
+        return dict(zip(agents, windows, strict=True))
+
     def action_masks(self) -> np.ndarray:
         """(N, n_actions) int8: 1 for wait and for moves not blocked by walls, obstacles or corners."""
         return self._tables.action_mask_rows[self._tables.move_codes[self._pos[:, 0], self._pos[:, 1]]]

@@ -39,11 +39,11 @@ a dead end or in the only passage); (2) replans also treat every robot already r
 an obstacle; (3) a ``rest`` conflict gets a replan round the resting robots even after the
 robot's one replan is spent -- once per resting cell, so at most N - 1 extra replans per
 robot and the sweep stays bounded. ``wait`` still never changes cells. Measured (50 seeds,
-``--avoid-goals both``): thesis worlds N = 4, 5, 7 gain 6-14 points (to 68-90 %), random
+``--avoid-goals both``): thesis worlds N = 4, 5, 7 gain 2-14 points (to 68-90 %), random
 16 x 16 worlds with 8 robots A* wait 32 -> 74 %, replan 90 -> 100 %. What remains are goals
 in dead ends that only an arrival order could serve. The default (``False``) is the thesis'
-controller (sections 4.1-4.3: one replan per robot, later conflicts wait), which the
-chapter-4 comparison and the catalog's thesis worlds reproduce.
+controller (sections 4.1-4.3: one replan per robot, later conflicts wait), the one the
+chapter-4 comparison measures; the option is opt-in (``planner:avoid_goals=true``).
 
 What ``reset`` reads from the (unwrapped, already reset) environment: ``env.world.goals``,
 ``env.tables.grid`` (the grid graph with the episode's connectivity and corner rule, so the
