@@ -9,6 +9,7 @@ PettingZoo's own environments, this module exposes ``parallel_env`` (the native 
 
 from __future__ import annotations
 
+import os
 from collections import deque
 from typing import Any
 
@@ -37,7 +38,7 @@ def _resolve_world_source(world: Any):
     """A World, or an object with ``sample(seed)``, ``n_robots`` and ``shape`` (a WorldSpec)."""
     if isinstance(world, World):
         return world
-    if isinstance(world, str):
+    if isinstance(world, (str, os.PathLike)):
         from swarm_envs.worlds import resolve
 
         return resolve(world)
@@ -177,7 +178,8 @@ class SwarmParallelEnv(ParallelEnv):
         if cfg.on_goal == "finish":
             self._finish(self._at_goal())
         self._trail.clear()
-        self._renderer = None
+        if self._renderer is not None and self._renderer_world != world:
+            self._renderer = None  # the static background is drawn once per world
         if self.render_mode is not None:
             self._trail.append(self._pos.copy())
         self._at_goal_now = self._at_goal()
@@ -363,6 +365,7 @@ class SwarmParallelEnv(ParallelEnv):
             self._renderer = FrameRenderer(self._world.obstacles, self._world.starts, self._world.goals,
                                            cell_size=self.config.render_cell_size,
                                            trail_length=self.config.trail_length)
+            self._renderer_world = self._world
         trail = np.stack(self._trail) if self._trail else np.zeros((0, self.n_robots, 2), np.int64)
         frame = self._renderer.draw(self._pos, self._present, trail)
         if self.render_mode == "human":
