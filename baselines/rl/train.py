@@ -75,7 +75,7 @@ def train(cfg: TrainConfig, out_dir: str | Path, progress: bool = True, verbose:
     start, cpu_start = time.perf_counter(), time.process_time()
     model.learn(total_timesteps=cfg.total_timesteps, callback=CallbackList(callbacks))
     seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
-    model.save(str(out / MODEL_FILE))
+    save_compact(model, out / MODEL_FILE)
     vec.close()
     write_curve(metrics.rows, out)
     # CPU seconds stand in for wall time on an otherwise idle machine (training runs one thread).
@@ -87,6 +87,13 @@ def train(cfg: TrainConfig, out_dir: str | Path, progress: bool = True, verbose:
         summary.update(evaluate_model(out / MODEL_FILE, cfg))
     (out / EVAL_FILE).write_text(json.dumps(summary, indent=2) + "\n")
     return out
+
+
+def save_compact(model, path: Path) -> None:
+    """Save without Adam's moment estimates: they double the file (the shipped model must stay
+    under 5 MB) and only matter for resuming training, which then restarts Adam's statistics."""
+    model.policy.optimizer.state.clear()
+    model.save(str(path))
 
 
 def write_curve(rows: list[dict[str, float]], out: Path) -> None:
