@@ -42,12 +42,19 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, float]:
 
 
 def evaluate_model(model_path: Path, cfg) -> dict[str, Any]:
-    """The ``eval`` section of a TrainConfig, for the model at ``model_path`` (deterministic actions)."""
+    """The ``eval`` section of a TrainConfig for the model at ``model_path``, argmax and sampled actions.
+
+    Both are reported because they differ a lot: a memoryless argmax policy repeats a refused
+    move for as long as its observation stays the same, sampling breaks such standoffs.
+    """
     from baselines.rl.policy import LearnedPolicy
 
     ev = cfg.eval
-    policy = LearnedPolicy.load(model_path, deterministic=True)
     env_config = cfg.env.replace(max_steps=ev.max_steps)
-    records = evaluate_policy(policy, ev.world, range(ev.seed_start, ev.seed_start + ev.episodes), env_config)
-    return {"eval_world": ev.world, "eval_seeds": [ev.seed_start, ev.seed_start + ev.episodes - 1],
-            **{f"eval_{k}": v for k, v in summarize(records).items()}}
+    seeds = range(ev.seed_start, ev.seed_start + ev.episodes)
+    out: dict[str, Any] = {"eval_world": ev.world, "eval_seeds": [seeds[0], seeds[-1]]}
+    for mode, deterministic in (("deterministic", True), ("sampled", False)):
+        policy = LearnedPolicy.load(model_path, deterministic=deterministic)
+        records = evaluate_policy(policy, ev.world, seeds, env_config)
+        out[f"eval_{mode}"] = summarize(records)
+    return out

@@ -115,7 +115,7 @@ def write_curve(rows: list[dict[str, float]], out: Path) -> None:
     ax1.plot(steps, [r["success"] for r in rows], label="success", alpha=0.7)
     ax1.set_ylim(0, 1.02)
     ax1.set_xlabel("robot steps")
-    ax1.set_title("training episodes")
+    ax1.set_title("training episodes (sampled actions)")
     ax1.legend(loc="lower right")
     ax2.plot(steps, [r["return"] for r in rows], color="C2")
     ax2.set_xlabel("robot steps")

@@ -11,10 +11,13 @@ robot set fixed), and the copy is reset on the spot (SB3's auto-reset contract, 
 Training world seeds are drawn from ``[TRAIN_SEED_MIN, 2**63)``: evaluations that sample
 worlds with small seeds (``spec.sample(0..n)``) therefore never see a training world.
 
-Why not SuperSuit's ``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``: it works for
-``on_goal="stay"`` but this adapter is faster on the same machine (``benchmarks/rl_vec_env.py``
-measures both), it passes the env's metrics dict under ``"episode"`` where SB3 expects its
-Monitor record (``r``, ``l``, ``t``), and it offers no action masks to MaskablePPO.
+Why not SuperSuit's ``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1``: with
+``on_goal="stay"`` it steps this env fine, but (1) this adapter was 1.1-1.6x faster in the
+same process (``python benchmarks/rl_vec_env.py``: 16 copies x 8 robots, random actions;
+the env's own step dominates both), (2) SuperSuit passes the env's metrics dict through as
+``info["episode"]``, where SB3 expects its Monitor record, and PPO's logger then fails with
+``KeyError: 'r'``, (3) it has no ``action_masks`` for MaskablePPO, and (4) its worlds come
+from the env's own seed stream, so training seeds are not kept apart from evaluation seeds.
 """
 
 from __future__ import annotations

@@ -290,6 +290,7 @@ def test_resynchronizes_after_a_disturbance():
 THESIS_OUTCOMES = {
     "corridor-head-on": {"wait": False, "replan": True, "bypass": True},  # world 2.5
     "narrow-passage": {"wait": True, "replan": True, "bypass": False},  # world 3.3b
+    "crossing-flows": {"wait": True},  # world 2.4, Table 3.5: solved by waiting
 }
 
 

@@ -8,11 +8,15 @@ from pathlib import Path
 
 import pytest
 
-from baselines.policy import RandomPolicy
-from baselines.rl.config import TrainConfig
-from baselines.rl.evaluate import evaluate_policy, summarize
-from baselines.rl.policy import LearnedPolicy
-from swarm_envs.config import EnvConfig
+pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("sb3_contrib")
+
+from baselines.policy import RandomPolicy  # noqa: E402
+from baselines.rl.config import TrainConfig  # noqa: E402
+from baselines.rl.evaluate import evaluate_policy, summarize  # noqa: E402
+from baselines.rl.policy import LearnedPolicy  # noqa: E402
+from swarm_envs.config import EnvConfig  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 MODEL = ROOT / "models" / "ppo_default.zip"
@@ -32,7 +36,8 @@ def test_shipped_files_are_small_and_consistent():
     assert shipped == TrainConfig.from_yaml(ROOT / "configs" / "train" / "ppo_default.yaml")
 
 
-@pytest.mark.parametrize("deterministic, floor", [(False, FLOOR_SAMPLED := 0.0), (True, 0.0)])
+# measured on these seeds: sampled 0.981, deterministic 0.675 (argmax deadlocks: see the report), random 0.006
+@pytest.mark.parametrize("deterministic, floor", [(False, 0.9), (True, 0.5)])
 def test_shipped_model_beats_random_by_far(random_isr, deterministic, floor):
     policy = LearnedPolicy.load(MODEL, deterministic=deterministic)
     isr = summarize(evaluate_policy(policy, WORLD, SEEDS, EnvConfig(max_steps=64)))["isr"]

@@ -1,18 +1,23 @@
 """Training smoke run (seconds) and the LearnedPolicy built on its model."""
 
 import csv
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-from baselines.policy import Policy, run_episode
-from baselines.rl.config import TrainConfig
-from baselines.rl.policy import LearnedPolicy
-from baselines.rl.train import CONFIG_FILE, CURVE_CSV, CURVE_PNG, EVAL_FILE, MODEL_FILE, main
-from swarm_envs import parallel_env
-from swarm_envs.worlds import parse_spec
+pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("sb3_contrib")
+
+from baselines.policy import Policy, run_episode  # noqa: E402
+from baselines.rl.config import TrainConfig  # noqa: E402
+from baselines.rl.policy import LearnedPolicy  # noqa: E402
+from baselines.rl.train import CONFIG_FILE, CURVE_CSV, CURVE_PNG, EVAL_FILE, MODEL_FILE, main  # noqa: E402
+from swarm_envs import parallel_env  # noqa: E402
+from swarm_envs.worlds import parse_spec  # noqa: E402
 
 SMOKE = """
 name: smoke
@@ -52,6 +57,10 @@ def test_run_directory_holds_model_config_and_curve(run):
     assert rows and all(0.0 <= float(r["isr"]) <= 1.0 for r in rows)
     steps = [float(r["timesteps"]) for r in rows]
     assert steps == sorted(steps) and steps[-1] >= 1500
+    summary = json.loads((run / EVAL_FILE).read_text())
+    assert summary["timesteps"] >= 1500 and summary["eval_seeds"] == [0, 1]
+    for mode in ("deterministic", "sampled"):
+        assert summary[f"eval_{mode}"]["episodes"] == 2 and 0.0 <= summary[f"eval_{mode}"]["isr"] <= 1.0
 
 
 def test_loaded_policy_acts_through_env_step_on_a_new_world(run):

@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
-from baselines.rl.vec_env import EPISODE_KEY, TRAIN_SEED_MIN, SwarmVecEnv
-from swarm_envs.config import ConfigError, EnvConfig
+pytest.importorskip("stable_baselines3")
+
+from baselines.rl.vec_env import EPISODE_KEY, TRAIN_SEED_MIN, SwarmVecEnv  # noqa: E402
+from swarm_envs.config import ConfigError, EnvConfig  # noqa: E402
 
 SOURCES = [("random:rows=8,cols=8,n_robots=3,density=0.1", 2), ("thesis:rows=10,cols=20,n_robots=4", 1)]
 

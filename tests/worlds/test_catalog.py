@@ -36,6 +36,7 @@ THESIS_NUMBERS = {
     "group-6-3": (50, 160, 7, 2000),
     "group-6-4": (20, 120, 4, 81),
 }
+DRAWN = ("group-6-1", "group-6-2", "group-6-3")  # the thesis' count is the number of random draws
 SPECS = {"thesis-10x20-n4": 4, "thesis-10x20-n5": 5, "thesis-10x20-n7": 7}
 
 
@@ -56,7 +57,10 @@ def test_entry_has_name_description_and_provenance(name):
 def test_map_worlds_match_the_thesis_and_are_reachable(name):
     w = named(name)
     assert isinstance(w, World) and w.name == name
-    assert (w.rows, w.cols, w.n_robots, w.n_obstacles) == THESIS_NUMBERS[name]
+    rows, cols, n_robots, obstacles = THESIS_NUMBERS[name]
+    assert (w.rows, w.cols, w.n_robots) == (rows, cols, n_robots)
+    if name not in DRAWN:  # drawn counts are draws with replacement: tests/worlds/test_group_worlds.py
+        assert w.n_obstacles == obstacles
     assert w.unreachable_robots(4) == []
     assert w.unreachable_robots(8, corner_cutting=False) == []
 
