@@ -69,7 +69,7 @@ def check_joint_step(obstacles, before, after, present):
     """Independent invariants of a legal joint step; returns a list of violations (empty = legal)."""
     h, w = obstacles.shape
     problems = []
-    cells = [tuple(int(v) for v in p) for p, on in zip(after, present) if on]
+    cells = [tuple(int(v) for v in p) for p, on in zip(after, present, strict=True) if on]
     if len(set(cells)) != len(cells):
         problems.append("two robots share a cell")
     for r, c in cells:

@@ -66,7 +66,7 @@ def test_crossing_diagonals_refused():
 
 
 def test_rotation_of_three_goes_through():
-    # (0,0) -> (0,1) -> (1,1) -> (0,0)? the last is a diagonal; use a 2x2 ring of 4 instead of 3-cycle in a line
+    # (0,0) -> (0,1) -> (1,1) -> (0,0)? the last is a diagonal: use a 2x2 ring of 4, not a 3-cycle
     moved = joint_step(free(2, 2), [(0, 0), (0, 1), (1, 1), (1, 0)], ["E", "S", "W", "N"])
     assert moved.tolist() == [True, True, True, True]
 

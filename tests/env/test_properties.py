@@ -45,8 +45,8 @@ def test_random_joint_actions_stay_legal(seed, rows, cols, density, crowd, conne
         expected, _ = reference_moves(obstacles, before, present, acts, table, corner_cutting)
         _, _, _, _, infos = env.step(joint)
         after = env.positions
-        assert [tuple(p) for p, on in zip(after, present) if on] == \
-               [tuple(p) for p, on in zip(expected, present) if on]
+        assert [tuple(p) for p, on in zip(after, present, strict=True) if on] == \
+               [tuple(p) for p, on in zip(expected, present, strict=True) if on]
         assert check_joint_step(obstacles, before, after, present) == []
         for a, v in joint.items():
             i = int(a.split("_")[1])

@@ -11,7 +11,7 @@ import pytest
 import swarm_envs
 from baselines.policy import run_episode
 from baselines.scripted import BIOiB
-from swarm_envs.worlds import named
+from swarm_envs.worlds import World, named
 from swarm_envs.worlds.catalog import repository_worlds_dir
 
 WORLDS_DIR = repository_worlds_dir()
@@ -25,8 +25,8 @@ DOCUMENTED = {
     "group-6-4": (20, 120, 4, 81, None),
 }
 # Faithful BIOiB (Table 5.1 defaults, straight-line metric, the thesis' corner cutting) at
-# policy seed 0: iteration budgets about 2x what it needs (measured: seeds 0..9 6.1 57-65, 6.2 (0..4)
-# 205-216, 6.3 193-200, 6.4 111-120; thesis Tables 6.1-6.4: 101, 432, 353, 164).
+# policy seed 0: iteration budgets about 2x what it needs (measured at seeds 0..9: 6.1 57-65,
+# 6.2 205-216, 6.3 193-200, 6.4 111-120; thesis Tables 6.1-6.4: 101, 432, 353, 164).
 BUDGET = {"group-6-1": 130, "group-6-2": 430, "group-6-3": 400, "group-6-4": 240}
 
 
@@ -102,3 +102,15 @@ def test_faithful_bioib_solves_within_budget(name):
     result = run_episode(env, BIOiB(), seed=0)
     assert result.metrics["success"], (name, result.metrics["isr"])
     assert result.metrics["refusals"] == 0
+
+
+def test_without_the_dead_end_rule_the_same_draws_trap_faithful_bioib():
+    """Why draws are dropped: the plain uniform 6.1 world stalls the thesis' BIOiB (0 of 10 seeds)."""
+    w = named("group-6-1")
+    rng = np.random.default_rng(61)
+    uniform = np.zeros(w.shape, dtype=bool)
+    uniform[rng.integers(0, w.rows, size=500), rng.integers(1, w.cols - 1, size=500)] = True
+    plain = World(uniform, w.starts, w.goals)
+    assert plain.unreachable_robots(8, corner_cutting=True) == []  # solvable, just trapping
+    env = swarm_envs.parallel_env(world=plain, max_steps=4 * BUDGET["group-6-1"], corner_cutting=True)
+    assert not run_episode(env, BIOiB(), seed=0).metrics["success"]
