@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
+from swarm_envs.yaml_io import read_yaml
 
 
 class PolicyError(ValueError):
@@ -207,16 +207,9 @@ def parse_spec(text: str) -> PolicySpec:
 def load_policy_file(path: str | Path) -> PolicySpec:
     """A policy YAML file: ``{policy: KIND, options: {...}, name: LABEL}`` or a bare BIOiB parameter file."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise PolicyError(f"policy file {str(path)!r} does not exist") from None
-    except OSError as exc:
-        raise PolicyError(f"{path}: cannot read the policy file: {exc}") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" line {mark.line + 1}:" if mark is not None else ""
-        raise PolicyError(f"{path}:{where} invalid YAML: {getattr(exc, 'problem', exc)}") from None
+    if not path.exists():
+        raise PolicyError(f"policy file {str(path)!r} does not exist")
+    data = read_yaml(path, PolicyError, "the policy file")
     if not isinstance(data, Mapping):
         raise PolicyError(f"{path}: a policy file must be a mapping, got {type(data).__name__}")
     if "policy" not in data:

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
+from swarm_envs.yaml_io import read_yaml
 
 ON_GOAL_MODES = ("stay", "finish")
 RENDER_MODES = (None, "rgb_array", "human")
@@ -97,14 +97,7 @@ class EnvConfig:
     def from_yaml(cls, path: str | Path) -> EnvConfig:
         """Load a YAML config (``yaml.safe_load``); a relative world path is taken from the file's folder."""
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as err:
-            raise ConfigError(f"{path}: cannot read config ({err.strerror})") from None
-        except yaml.YAMLError as err:
-            mark = getattr(err, "problem_mark", None)
-            where = f" line {mark.line + 1}" if mark is not None else ""
-            raise ConfigError(f"{path}:{where} invalid YAML: {getattr(err, 'problem', err)}") from None
+        data = read_yaml(path, ConfigError, "config")
         if data is None:
             data = {}
         if not isinstance(data, dict):

@@ -63,10 +63,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from swarm_envs import actions as action_table
 from swarm_envs.planning import GridGraph, distance_maps
+from swarm_envs.yaml_io import read_yaml
 
 ORDERS = ("random", "sorted")
 TARGET_METRICS = ("euclidean", "geodesic")
@@ -145,14 +145,7 @@ class BIOiBParams:
     def from_yaml(cls, path: str | Path) -> BIOiBParams:
         """Load a policy file (``policy: bioib`` + ``options:``) or a flat mapping of options."""
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as err:
-            raise ValueError(f"{path}: cannot read BIOiB options ({err.strerror})") from None
-        except yaml.YAMLError as err:
-            mark = getattr(err, "problem_mark", None)
-            where = f" line {mark.line + 1}:" if mark is not None else ""
-            raise ValueError(f"{path}:{where} invalid YAML: {getattr(err, 'problem', err)}") from None
+        data = read_yaml(path, ValueError, "BIOiB options")
         if data is None:
             data = {}
         if not isinstance(data, dict):

@@ -211,5 +211,5 @@ def test_config_from_yaml(tmp_path):
         EnvConfig.from_yaml(bad)
     broken = tmp_path / "broken.yaml"
     broken.write_text("world: [unclosed\n")
-    with pytest.raises(ConfigError, match=r"broken.yaml: line \d+ invalid YAML"):
+    with pytest.raises(ConfigError, match=r"broken.yaml: line \d+: invalid YAML"):
         EnvConfig.from_yaml(broken)
