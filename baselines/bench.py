@@ -23,10 +23,11 @@ Record schema (``SCHEMA_VERSION`` 1), one JSON object per line of ``records.json
 ``directions``     {action name: count} of the actions chosen by robots on the grid and off
                    their goal (so ``directions["wait"] == waits``)
 ``stats``          the policy's own statistics (``policy.stats()``), JSON-safe
-``seconds``        wall time of the episode; ``policy_seconds`` the part spent in the policy
+``seconds``        wall time of the episode; ``policy_seconds`` the part spent in the policy;
+                   ``seconds_per_step``, ``policy_seconds_per_step`` the same divided by ``steps``
 =================  ==========================================================================
 
-Timing fields -- ``seconds``, ``policy_seconds`` and every ``stats`` key containing
+Timing fields -- ``seconds``, ``policy_seconds``, their per-step forms and every ``stats`` key containing
 ``seconds`` or ``time`` -- are the only ones that may differ between runs;
 ``without_timing(record)`` drops them for comparisons. Non-finite floats are written as null.
 """
@@ -51,7 +52,7 @@ import numpy as np
 from baselines.experiment import Experiment
 
 SCHEMA_VERSION = 1
-TIMING_FIELDS = ("seconds", "policy_seconds")
+TIMING_FIELDS = ("seconds", "policy_seconds", "seconds_per_step", "policy_seconds_per_step")
 BACKENDS = ("local", "ray")
 
 
@@ -175,6 +176,9 @@ def episode_record(experiment: str, episode: int, world_name: str, policy_name: 
     record["stats"] = dict(result.policy_stats)
     record["seconds"] = result.seconds
     record["policy_seconds"] = result.policy_seconds
+    steps = max(int(result.metrics.get("steps", 0)), 1)
+    record["seconds_per_step"] = result.seconds / steps
+    record["policy_seconds_per_step"] = result.policy_seconds / steps
     return json_safe(record)
 
 

@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 SUMMARY_METRICS = ("isr", "makespan", "sum_of_costs", "path_length", "waits", "refusals", "steps",
-                   "seconds", "policy_seconds")
+                   "seconds", "policy_seconds", "policy_seconds_per_step")
 TABLE_COLUMNS = (("isr", "ISR"), ("makespan", "makespan [steps]"), ("sum_of_costs", "sum of costs [steps]"),
                  ("path_length", "path length [cells]"), ("waits", "waits"), ("refusals", "refusals"),
-                 ("seconds", "time [s]"))
+                 ("seconds", "time [s]"), ("policy_seconds_per_step", "policy time / step [s]"))
 Z95 = 1.959963984540054
 
 

@@ -11,10 +11,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from swarm_envs.config import ConfigError, EnvConfig
 from swarm_envs.worlds import WorldError, parse_spec
+from swarm_envs.yaml_io import read_yaml
 
 ALGORITHMS = ("ppo", "maskable_ppo")
 ACTIVATIONS = ("tanh", "relu")
@@ -92,14 +91,7 @@ class TrainConfig:
     @classmethod
     def from_yaml(cls, path: str | Path) -> TrainConfig:
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as err:
-            raise ConfigError(f"{path}: cannot read config ({err.strerror})") from None
-        except yaml.YAMLError as err:
-            mark = getattr(err, "problem_mark", None)
-            where = f" line {mark.line + 1}" if mark is not None else ""
-            raise ConfigError(f"{path}:{where} invalid YAML: {getattr(err, 'problem', err)}") from None
+        data = read_yaml(path, ConfigError, "config")
         return cls.from_dict(data if data is not None else {}, source=str(path))
 
     @classmethod

@@ -16,8 +16,6 @@ from typing import Any
 
 import numpy as np
 
-MASKABLE_POLICY = "MaskableActorCriticPolicy"
-
 
 def _algorithm_of(path: Path):
     """The SB3 algorithm class that saved ``path`` (read from the zip's JSON part, no unpickling)."""
@@ -26,8 +24,9 @@ def _algorithm_of(path: Path):
             data = json.loads(archive.read("data"))
     except (OSError, zipfile.BadZipFile, KeyError, json.JSONDecodeError) as err:
         raise ValueError(f"{path}: not a stable-baselines3 model file ({err})") from None
-    policy_class = str(data.get("policy_class", {}).get(":serialized:", "")) + repr(data.get("policy_class"))
-    if MASKABLE_POLICY in policy_class or "maskable" in policy_class:
+    policy_class = data.get("policy_class")
+    module = policy_class.get("__module__", "") if isinstance(policy_class, dict) else ""
+    if module.startswith("sb3_contrib.common.maskable"):
         try:
             from sb3_contrib import MaskablePPO
         except ImportError:

@@ -3,10 +3,17 @@ description: >-
   Thesis chapter 4: planner + centralized controller, the three conflict strategies
   (4.1 waiting, 4.2 replanning, 4.3 bypassing) with Dijkstra and A* (a = 0.5), on the
   thesis' random worlds of section 2.2 (R = 10, C = 20, N = 4, 5, 7; a new world per seed),
-  on the hand-made worlds rebuilt after 2.4, 2.5 and 3.3b (fixed: the controller is
-  deterministic, so one seed is enough for them) and on denser random worlds. KPIs of
-  section 4.4: success rate, makespan, sum of costs, path length, waits, replans,
-  deadlocks, planning seconds. Run with: python benchmarks/ch4_controllers.py
+  on the hand-made worlds rebuilt after 2.4, 2.5 and 3.3b (fixed worlds and a deterministic
+  controller: every seed gives the same episode there) and on denser random worlds. KPIs of
+  section 4.4: success rate, makespan, sum of costs, path length, waits, replans, deadlocks,
+  planning seconds. Corners are not cut here (the env default): the hand-made worlds were
+  rebuilt under that rule to reproduce chapter 4 (2.4: every strategy solves it, makespan 19
+  as in Table 3.5; 2.5: waiting deadlocks head-on, replanning and bypassing solve it, Fig.
+  4.4; 3.3b: waiting and replanning solve it, bypassing deadlocks, Figs. 4.2 and 4.5). With
+  corner_cutting true, A* replanning also deadlocks in 3.3b. Robots stay on their goals
+  (on_goal stay), the thesis' setting. 2400 episodes, about 1-2 minutes on 2 cores.
+  Run with: swarm-envs bench configs/experiments/ch4_controllers.yaml
+  (or python benchmarks/ch4_controllers.py)
 seeds: {start: 0, count: 50}
 max_steps: 120
 env:

@@ -1,7 +1,7 @@
 # PPO with one network shared by all robots (every robot is one slot of baselines/rl/vec_env.py).
 # Train: swarm-envs train configs/train/ppo_default.yaml [--out runs/ppo_default]
 # models/ppo_default.zip was trained from this file (seed 0). Measured on a shared 2-core box:
-# 1.0M robot-steps = ~150 CPU-seconds (one torch thread; wall time ~11 min with 7 other jobs).
+# 1.0M robot-steps = 128-150 CPU-seconds (one torch thread); wall 4-11 min with 7 other jobs.
 # The training ISR curve plateaus near 0.97 after ~250k steps (models/ppo_default.png).
 name: ppo_default
 seed: 0
@@ -10,7 +10,7 @@ seed: 0
 # vs 197k; held-out ISR (sampled actions) 0.9725 vs 0.960 -- a small edge, so it is kept.
 algorithm: maskable_ppo
 total_timesteps: 1000000
-# Two threads were 7x slower than one when the CPU is shared; a single thread is never slower here.
+# Two torch threads made training 7x slower than one on this shared 2-core CPU.
 torch_threads: 1
 env:
   max_steps: 64
@@ -18,8 +18,8 @@ env:
   connectivity: 8
   on_goal: stay
   # The env's defaults plus potential shaping (0.1 per unit of shortest-path distance gained):
-  # with it the curve leaves zero after ~60k steps. refused -0.2 with gamma 0.99 (run "vB")
-  # was no better (held-out ISR 0.960).
+  # training ISR first reaches 0.9 at 180k steps with it, at 344k without (0.0 at 150k). Refused
+  # -0.2 with gamma 0.99 was no better (2M steps, held-out ISR 0.960 sampled).
   rewards: {step: -0.01, arrival: 1.0, leave_goal: -1.0, refused: -0.1, progress: 0.1, success: 0.0}
 worlds:
   # 14 x 8 + 4 x 4 = 128 slots; every reset draws a new world (seeds from [2**32, 2**63)).

@@ -58,5 +58,5 @@ def test_finish_mode_is_refused(tmp_path):
 
 
 def test_yaml_syntax_error_names_line(tmp_path):
-    with pytest.raises(ConfigError, match=r"train.yaml: line \d+ invalid YAML"):
+    with pytest.raises(ConfigError, match=r"train.yaml: line \d+: invalid YAML"):
         TrainConfig.from_yaml(write(tmp_path, "seed: 1\nppo: [\n"))

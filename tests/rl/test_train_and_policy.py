@@ -141,3 +141,14 @@ def test_seeded_training_repeats_bit_for_bit(tmp_path):
     b = LearnedPolicy.load(train(cfg, tmp_path / "b", progress=False) / MODEL_FILE).policy.state_dict()
     assert a.keys() == b.keys()
     assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_plain_ppo_models_load_and_act_unmasked(tmp_path):
+    from baselines.rl.train import train
+
+    cfg = TrainConfig.from_dict({**yaml.safe_load(SMOKE), "algorithm": "ppo", "total_timesteps": 300,
+                                 "eval": None})
+    policy = LearnedPolicy.load(train(cfg, tmp_path, progress=False) / MODEL_FILE)
+    assert type(policy.model).__name__ == "PPO" and not policy.masked
+    result = run_episode(new_env(), policy, seed=1)
+    assert len(result.actions) >= 1
