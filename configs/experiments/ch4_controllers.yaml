@@ -11,7 +11,7 @@ description: >-
   as in Table 3.5; 2.5: waiting deadlocks head-on, replanning and bypassing solve it, Fig.
   4.4; 3.3b: waiting and replanning solve it, bypassing deadlocks, Figs. 4.2 and 4.5). With
   corner_cutting true, A* replanning also deadlocks in 3.3b. Robots stay on their goals
-  (on_goal stay), the thesis' setting. 2400 episodes, about 1-2 minutes on 2 cores.
+  (on_goal stay), the thesis' setting. 2400 episodes, under a minute on 2 cores.
   Run with: swarm-envs bench configs/experiments/ch4_controllers.yaml
   (or python benchmarks/ch4_controllers.py)
 seeds: {start: 0, count: 50}

@@ -11,7 +11,7 @@ description: >-
   corners, and the group worlds 6.1-6.3 were rebuilt so that the faithful (straight-line)
   BIOiB solves them under that rule; with the env default (false) it stalls on them and the
   planners deadlock on 6.1. "BIOiB geodesic" (shortest-path target distance) is beyond the
-  thesis. 1000 episodes, a few minutes on 2 cores.
+  thesis. 1000 episodes, under a minute on 2 cores.
   Run with: swarm-envs bench configs/experiments/ch5_compare.yaml
   (or python benchmarks/ch5_bioib.py)
 seeds: {start: 0, count: 20}

@@ -3,20 +3,23 @@ description: >-
   Thesis chapter 6 parameter analysis of the faithful BIOiB (straight-line target distance,
   Table 5.1 defaults for everything not swept). The top level is the grid of Tables 6.6-6.9:
   penaltyFactor x W_target x W_flock (27 points) with random and sorted order (54 points) on
-  the group worlds 6.1 and 6.2. corner_cutting is true throughout: the thesis' BIOiB does not
-  test corners, and the group worlds 6.1-6.3 were rebuilt so that the faithful BIOiB solves
-  them under that rule (with the env default it stalls there). `variants` are the other
-  chapter 6 tables as sweeps of the same schema (fields left out are taken from the top
-  level): target_threshold in {2, 5, 10} on world 2.3 (Tables 6.10, 6.11; the thesis' text
-  names world 2.3, its captions 2.6, which has no rebuilt counterpart), with and without the
-  wait move (Table 6.16, and Table 6.14 with order, Tables 6.12/6.13, at its setting
-  penaltyFactor 25, W_target 2.5, W_flock 2) and, beyond the thesis, straight-line against
-  geodesic target distance. KPIs of section 6.3.1 are medians over the successful seeds. The
-  thesis ran one seed per point with max_iter 10000; here 10 seeds per grid point (20 for
-  the small variants) and max_steps 1000 (the faithful BIOiB needs 60-220 iterations on these
-  worlds) keep the full run (3600 episodes) to a few minutes on 2 cores.
+  the group worlds 6.1 and 6.2. corner_cutting is true (except in the last variant): the
+  thesis' BIOiB does not test corners, and the group worlds 6.1-6.3 were rebuilt so that the
+  faithful BIOiB solves them under that rule. `variants` are the other chapter 6 tables as
+  sweeps of the same schema (fields left out are taken from the top level): target_threshold
+  in {2, 5, 10} on world 2.3 (Tables 6.10, 6.11; the thesis' text names world 2.3, its
+  captions 2.6, which has no rebuilt counterpart); with and without the wait move (Table
+  6.16); order and wait move at the setting of Table 6.14 (penaltyFactor 25, W_target 2.5,
+  W_flock 2; Tables 6.12-6.15); and, beyond the thesis, straight-line against geodesic target
+  distance, once with the thesis' corner rule and once with the env default (no corner
+  cutting), where the faithful BIOiB stalls in the group worlds. KPIs of section 6.3.1 are
+  medians over the successful seeds. The thesis ran one seed per point with max_iter 10000;
+  here max_steps is 1000 (the faithful BIOiB needs 50-420 iterations on these worlds) and
+  seeds are 20 per point for the main grid and the small variants, 10 for the 162-point
+  target_threshold grid and the 54-point wait grid, so that the full run (4760 episodes)
+  takes about 3 minutes on 2 cores.
   Run with: swarm-envs sweep configs/experiments/ch6_sweep.yaml (or python benchmarks/ch6_sweep.py)
-seeds: {start: 0, count: 10}
+seeds: {start: 0, count: 20}
 max_steps: 1000
 env:
   connectivity: 8
@@ -34,6 +37,7 @@ grid:
   w_flock: [1, 2, 5]
 variants:
   - name: target_threshold (Tables 6.10, 6.11)
+    seeds: {start: 0, count: 10}
     worlds:
       - {name: "2.3 thesis 10x20 N=7", world: thesis-10x20-n7}
     grid:
@@ -43,6 +47,7 @@ variants:
       w_target: [0.5, 1.0, 2.5]
       w_flock: [1, 2, 5]
   - name: without the wait move (Table 6.16)
+    seeds: {start: 0, count: 10}
     worlds:
       - {name: "6.1 group", world: group-6-1}
     grid:
@@ -65,6 +70,18 @@ variants:
     worlds:
       - {name: "2.1 thesis 10x20 N=4", world: thesis-10x20-n4}
       - {name: "2.3 thesis 10x20 N=7", world: thesis-10x20-n7}
+      - {name: "6.1 group", world: group-6-1}
+      - {name: "6.2 group", world: group-6-2}
+      - {name: "6.4 group", world: group-6-4}
+    grid:
+      target_metric: [euclidean, geodesic]
+  - name: without corner cutting (the env default)
+    # What the corner rule changes: the env's default forbids cutting corners; the faithful
+    # BIOiB then stalls in the group worlds built for the thesis' rule, the geodesic one does not.
+    env: {connectivity: 8, corner_cutting: false}
+    seeds: {start: 0, count: 10}
+    worlds:
+      - {name: "2.1 thesis 10x20 N=4", world: thesis-10x20-n4}
       - {name: "6.1 group", world: group-6-1}
       - {name: "6.2 group", world: group-6-2}
       - {name: "6.4 group", world: group-6-4}

@@ -4,53 +4,21 @@ A fixed-world environment pays for its tables once; a generator spec draws a new
 reset and pays each time. The shortest-path channel needs, per robot and cell, only which
 moves begin a shortest path to the robot's goal, so the tables keep that as one bit per move
 (``first_moves``, (N, H, W) uint8: 64 MiB for 1,024 robots on 256 x 256) and not the
-(N, H, W) float32 distance maps (256 MiB there). Each robot's map is computed into one
-reused buffer, turned into bits and dropped. ``distance_maps`` is still there for
-centralized policies and the progress reward: built on first access, then kept.
+(N, H, W) float32 distance maps (256 MiB there). ``planning.distance.first_move_bits``
+computes each robot's bits in one search from its goal, without a distance map, goals in
+parallel (a reset onto a new world is dominated by it). ``distance_maps`` is still there
+for centralized policies and the progress reward: built on first access, then kept.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
-from swarm_envs.planning import _kernels as K
+from swarm_envs.planning.distance import first_move_bits
 from swarm_envs.planning.grid import GridGraph
-from swarm_envs.planning.search import cell_index, flat_graph
 from swarm_envs.worlds.world import World, WorldError
-
-# A neighbour begins a shortest path when d(nb) + w(move) == d(here). Distances are compared
-# as the float32 maps hold them; their rounding (~1e-4 on our grids) is far below 1e-3 and
-# the two edge weights differ by 0.41, so the tolerance only absorbs rounding.
-_TOL = np.float32(1e-3)
-
-
-@numba.njit(cache=True, nogil=True)
-def _first_moves_fill(masks, dflat, costs, goals, starts, out, start_d):
-    """Per goal: distances into a shared buffer, then ``out[i, v]`` = bits of shortest first moves."""
-    n_cells, n_moves = masks.shape
-    dist = np.empty(n_cells, dtype=np.float64)
-    d32 = np.empty(n_cells, dtype=np.float32)
-    qn1 = np.empty(n_cells + 1, dtype=np.int32)
-    qk1 = np.empty(n_cells + 1, dtype=np.float64)
-    qn2 = np.empty(n_cells + 1, dtype=np.int32)
-    qk2 = np.empty(n_cells + 1, dtype=np.float64)
-    c32 = costs.astype(np.float32)
-    for i in range(goals.shape[0]):
-        K.distance_fill(masks, dflat, costs, goals[i], dist, qn1, qk1, qn2, qk2)
-        for v in range(n_cells):
-            d32[v] = dist[v]
-        start_d[i] = d32[starts[i]]
-        for v in range(n_cells):
-            here = d32[v]
-            bits = 0
-            if here < np.inf:
-                for k in range(n_moves):
-                    if masks[v, k] and abs(d32[v + dflat[k]] + c32[k] - here) < _TOL:
-                        bits |= 1 << k
-            out[i, v] = bits
 
 
 @dataclass(frozen=True)
@@ -81,14 +49,7 @@ class WorldTables:
         if len(grid.deltas) > 8:
             n_moves = len(grid.deltas)
             raise ValueError(f"first-move bits hold 8 moves; connectivity {connectivity} has {n_moves}")
-        h, w = grid.shape
-        goals = np.array([cell_index(grid, g, "goal") for g in world.goals], dtype=np.int64)
-        starts = np.array([cell_index(grid, s, "start") for s in world.starts], dtype=np.int64)
-        first = np.empty((world.n_robots, h * w), dtype=np.uint8)
-        start_d = np.empty(world.n_robots, dtype=np.float64)
-        if world.n_robots:
-            masks, dflat, costs, _ = flat_graph(grid)
-            _first_moves_fill(masks, dflat, costs, goals, starts, first, start_d)
+        first, start_d = first_move_bits(grid, world.goals, world.starts)
         bad = np.flatnonzero(~np.isfinite(start_d))
         if bad.size:
             i = int(bad[0])
@@ -97,7 +58,6 @@ class WorldTables:
                 f"from its start {tuple(map(int, world.starts[i]))} "
                 f"({connectivity}-connected, corner cutting {'on' if corner_cutting else 'off'})"
             )
-        first = first.reshape(world.n_robots, h, w)
         first.setflags(write=False)
         start_d.setflags(write=False)
         move_masks = grid.move_masks()

@@ -464,3 +464,284 @@ def distance_maps_fill(masks, dflat, costs, goals, out):
         distance_fill(masks, dflat, costs, goals[i], dist, qn1, qk1, qn2, qk2)
         for v in range(n):
             out[i, v] = dist[v]
+
+
+# ---------------------------------------------------------------------------------------
+# first-move bits: per goal, which moves out of each cell begin a shortest path to it
+# ---------------------------------------------------------------------------------------
+# These kernels work on the grid padded by one blocked cell on every side (cell
+# ``(r + 1) * (W + 2) + c + 1``), so a neighbour index is always inside the array and the
+# obstacle test is a value test on the neighbour's distance: no move masks and no branches
+# on the obstacle layout (random layouts make branches mispredict, which cost more than the
+# arithmetic). Indices are unsigned (numba wraps negative signed indices with extra code);
+# ``dflat`` holds the padded offsets as uint64, negative ones wrapped modulo 2**64.
+BFS_UNSEEN = np.uint32(2**31)
+BFS_BLOCKED = np.uint32(2**31 + 1)
+DIJ_UNSEEN = np.int64(2**62)
+DIJ_BLOCKED = np.int64(-(2**63))
+_U1 = np.uint64(1)
+
+
+@numba.njit(cache=True, nogil=True)
+def _bfs_bits(template, dflat, goal, dist, queue, bits):
+    """4-connected: breadth-first search from ``goal``; ``bits[v]`` bit k = move k from v is shortest.
+
+    ``template`` is the padded grid's start state (BFS_UNSEEN on free cells, BFS_BLOCKED on
+    blocked and border cells). A cell's bits are final when it is dequeued: every neighbour
+    one step closer to the goal was dequeued before it.
+    """
+    n = dist.shape[0]
+    for v in range(n):
+        dist[v] = template[v]
+        bits[v] = 0
+    d0 = dflat[0]
+    d1 = dflat[1]
+    d2 = dflat[2]
+    d3 = dflat[3]
+    dist[goal] = 0
+    queue[0] = goal
+    h = np.uint64(0)
+    t = np.uint64(1)
+    while h < t:
+        u = np.uint64(queue[h])
+        h += _U1
+        du = dist[u]
+        nd = du + np.uint32(1)
+        prev = du - np.uint32(1)  # wraps to 2**32 - 1 at the goal: matches no cell
+        v = u + d0
+        dv = dist[v]
+        b = np.uint32(dv == prev)
+        r = dv == BFS_UNSEEN
+        dist[v] = nd if r else dv
+        queue[t] = v
+        t += np.uint64(r)
+        v = u + d1
+        dv = dist[v]
+        b |= np.uint32(dv == prev) << np.uint32(1)
+        r = dv == BFS_UNSEEN
+        dist[v] = nd if r else dv
+        queue[t] = v
+        t += np.uint64(r)
+        v = u + d2
+        dv = dist[v]
+        b |= np.uint32(dv == prev) << np.uint32(2)
+        r = dv == BFS_UNSEEN
+        dist[v] = nd if r else dv
+        queue[t] = v
+        t += np.uint64(r)
+        v = u + d3
+        dv = dist[v]
+        b |= np.uint32(dv == prev) << np.uint32(3)
+        r = dv == BFS_UNSEEN
+        dist[v] = nd if r else dv
+        queue[t] = v
+        t += np.uint64(r)
+        bits[u] = b
+
+
+@numba.njit(cache=True, nogil=True)
+def _dijkstra_bits(template, dflat, cut, s1, s2, goal, dist, q1n, q1k, q2n, q2k, bits):
+    """8-connected: two-FIFO Dijkstra from ``goal`` with integer edge weights ``s1`` / ``s2``.
+
+    The weights are ``2**k`` and an odd integer near ``sqrt(2) * 2**k``, chosen (see
+    ``distance.int_weights``) so that every comparison of two path costs on this grid comes
+    out as it does with weights 1 and sqrt(2): the same shortest paths, and a move is on
+    one exactly when ``d(neighbour) + w == d(here)`` in integers. ``template``: DIJ_UNSEEN on
+    free cells, DIJ_BLOCKED on blocked and border cells; ``cut`` = corner cutting allowed.
+    Move order is the action table's: N NE E SE S SW W NW. The two queues stay sorted as
+    in ``distance_fill``; a cell's bits are final when it is popped, since every neighbour
+    that starts a shortest path is closer to the goal and was popped before.
+    """
+    n = dist.shape[0]
+    for v in range(n):
+        dist[v] = template[v]
+        bits[v] = 0
+    d_n = dflat[0]
+    d_ne = dflat[1]
+    d_e = dflat[2]
+    d_se = dflat[3]
+    d_s = dflat[4]
+    d_sw = dflat[5]
+    d_w = dflat[6]
+    d_nw = dflat[7]
+    dist[goal] = 0
+    q1n[0] = goal
+    q1k[0] = 0
+    q1k[1] = DIJ_UNSEEN  # sentinel key after each queue's tail
+    q2k[0] = DIJ_UNSEEN
+    h1 = np.uint64(0)
+    t1 = np.uint64(1)
+    h2 = np.uint64(0)
+    t2 = np.uint64(0)
+    while True:
+        k1 = q1k[h1]
+        k2 = q2k[h2]
+        if k1 <= k2:
+            if k1 == DIJ_UNSEEN:
+                break
+            u = np.uint64(q1n[h1])
+            du = k1
+            h1 += _U1
+        else:
+            u = np.uint64(q2n[h2])
+            du = k2
+            h2 += _U1
+        if du != dist[u]:
+            continue  # stale: improved through the other queue
+        ks = du + s1
+        kd = du + s2
+        ts = du - s1  # the distance a straight neighbour has if the move to it is shortest
+        td = du - s2
+        # straight moves; blocked cells hold DIJ_BLOCKED, which neither matches nor relaxes
+        v = u + d_n
+        x_n = dist[v]
+        b = np.uint32(x_n == ts)
+        r = ks < x_n
+        dist[v] = ks if r else x_n
+        q1n[t1] = v
+        q1k[t1] = ks
+        t1 += np.uint64(r)
+        v = u + d_e
+        x_e = dist[v]
+        b |= np.uint32(x_e == ts) << np.uint32(2)
+        r = ks < x_e
+        dist[v] = ks if r else x_e
+        q1n[t1] = v
+        q1k[t1] = ks
+        t1 += np.uint64(r)
+        v = u + d_s
+        x_s = dist[v]
+        b |= np.uint32(x_s == ts) << np.uint32(4)
+        r = ks < x_s
+        dist[v] = ks if r else x_s
+        q1n[t1] = v
+        q1k[t1] = ks
+        t1 += np.uint64(r)
+        v = u + d_w
+        x_w = dist[v]
+        b |= np.uint32(x_w == ts) << np.uint32(6)
+        r = ks < x_w
+        dist[v] = ks if r else x_w
+        q1n[t1] = v
+        q1k[t1] = ks
+        t1 += np.uint64(r)
+        # diagonal moves: without corner cutting both orthogonal neighbours must be free
+        f_n = cut | (x_n != DIJ_BLOCKED)
+        f_e = cut | (x_e != DIJ_BLOCKED)
+        f_s = cut | (x_s != DIJ_BLOCKED)
+        f_w = cut | (x_w != DIJ_BLOCKED)
+        v = u + d_ne
+        x = dist[v]
+        m = f_n & f_e
+        b |= np.uint32(m & (x == td)) << np.uint32(1)
+        r = m & (kd < x)
+        dist[v] = kd if r else x
+        q2n[t2] = v
+        q2k[t2] = kd
+        t2 += np.uint64(r)
+        v = u + d_se
+        x = dist[v]
+        m = f_s & f_e
+        b |= np.uint32(m & (x == td)) << np.uint32(3)
+        r = m & (kd < x)
+        dist[v] = kd if r else x
+        q2n[t2] = v
+        q2k[t2] = kd
+        t2 += np.uint64(r)
+        v = u + d_sw
+        x = dist[v]
+        m = f_s & f_w
+        b |= np.uint32(m & (x == td)) << np.uint32(5)
+        r = m & (kd < x)
+        dist[v] = kd if r else x
+        q2n[t2] = v
+        q2k[t2] = kd
+        t2 += np.uint64(r)
+        v = u + d_nw
+        x = dist[v]
+        m = f_n & f_w
+        b |= np.uint32(m & (x == td)) << np.uint32(7)
+        r = m & (kd < x)
+        dist[v] = kd if r else x
+        q2n[t2] = v
+        q2k[t2] = kd
+        t2 += np.uint64(r)
+        q1k[t1] = DIJ_UNSEEN
+        q2k[t2] = DIJ_UNSEEN
+        bits[u] = b
+
+
+@numba.njit(cache=True, nogil=True)
+def _unpad_row(bits, width, out_row):
+    """Copy the padded per-cell bits of one goal into its (H * W) output row."""
+    wp = width + 2
+    h = out_row.shape[0] // width
+    for r in range(h):
+        o = r * width
+        p = (r + 1) * wp + 1
+        for c in range(width):
+            out_row[o + c] = bits[p + c]
+
+
+@numba.njit(cache=True, nogil=True)
+def first_moves_bfs(template, dflat, goals, starts, width, out, start_d):
+    """4-connected: ``out[i]`` (flat H * W) = first-move bits of ``goals[i]``, ``start_d[i]`` =
+    steps from ``starts[i]`` (BFS_UNSEEN if unreachable). Releases the GIL, so callers run
+    slices of the goals on several threads (``distance.first_move_bits``)."""
+    n = template.shape[0]
+    dist = np.empty(n, dtype=np.uint32)
+    queue = np.empty(n + 1, dtype=np.uint32)
+    bits = np.empty(n, dtype=np.uint8)
+    for i in range(goals.shape[0]):
+        _bfs_bits(template, dflat, np.uint64(goals[i]), dist, queue, bits)
+        start_d[i] = dist[np.uint64(starts[i])]
+        _unpad_row(bits, width, out[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def first_moves_dijkstra(template, dflat, cut, s1, s2, goals, starts, width, out, start_d):
+    """8-connected counterpart of ``first_moves_bfs``: ``start_d[i]`` = integer-weight distance
+    from ``starts[i]`` (DIJ_UNSEEN if unreachable)."""
+    n = template.shape[0]
+    dist = np.empty(n, dtype=np.int64)
+    q1n = np.empty(n + 2, dtype=np.uint32)
+    q1k = np.empty(n + 2, dtype=np.int64)
+    q2n = np.empty(n + 2, dtype=np.uint32)
+    q2k = np.empty(n + 2, dtype=np.int64)
+    bits = np.empty(n, dtype=np.uint8)
+    for i in range(goals.shape[0]):
+        _dijkstra_bits(template, dflat, cut, s1, s2, np.uint64(goals[i]), dist, q1n, q1k, q2n, q2k, bits)
+        start_d[i] = dist[np.uint64(starts[i])]
+        _unpad_row(bits, width, out[i])
+
+
+@numba.njit(cache=True, nogil=True)
+def first_moves_float(masks, dflat, costs, goals, starts, out, start_d):
+    """Fallback for grids too large for ``first_moves_dijkstra``'s int64 weights.
+
+    Per goal a float64 ``distance_fill``, rounded to float32; move k from v is shortest
+    when ``|d(nb) + w_k - d(v)| < 1e-3`` (the two weights differ by 0.41, so the tolerance
+    only absorbs rounding). ``start_d[i]`` = float32 distance from ``starts[i]``.
+    """
+    n_cells, n_moves = masks.shape
+    dist = np.empty(n_cells, dtype=np.float64)
+    d32 = np.empty(n_cells, dtype=np.float32)
+    qn1 = np.empty(n_cells + 1, dtype=np.int32)
+    qk1 = np.empty(n_cells + 1, dtype=np.float64)
+    qn2 = np.empty(n_cells + 1, dtype=np.int32)
+    qk2 = np.empty(n_cells + 1, dtype=np.float64)
+    c32 = costs.astype(np.float32)
+    tol = np.float32(1e-3)
+    for i in range(goals.shape[0]):
+        distance_fill(masks, dflat, costs, goals[i], dist, qn1, qk1, qn2, qk2)
+        for v in range(n_cells):
+            d32[v] = dist[v]
+        start_d[i] = d32[starts[i]]
+        for v in range(n_cells):
+            here = d32[v]
+            bits = 0
+            if here < np.inf:
+                for k in range(n_moves):
+                    if masks[v, k] and abs(d32[v + dflat[k]] + c32[k] - here) < tol:
+                        bits |= 1 << k
+            out[i, v] = bits

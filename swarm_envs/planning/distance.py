@@ -8,6 +8,11 @@ single-source distances *from* it.
 
 from __future__ import annotations
 
+import math
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import numba
 import numpy as np
 
 from swarm_envs.planning import _kernels as K
@@ -43,3 +48,140 @@ def distance_maps(grid, goals, dtype=np.float32) -> np.ndarray:
         masks, dflat, costs, _ = flat_graph(grid)
         K.distance_maps_fill(masks, dflat, costs, flat, out)
     return out.reshape(len(flat), h, w)
+
+
+# -- first-move bits (what the environment's shortest-path channel reads) ----------------------
+# 8-connected grids use integer edge weights s1 = 2**k, s2 = an odd integer within 1 of sqrt(2) * 2**k.
+# Two simple paths differ by (da, db) straight / diagonal moves with |da|, |db| < n (n = free
+# cells). If da + db * sqrt(2) != 0 it is at least 1 / (|da| + sqrt(2) |db|) in size (because
+# |da**2 - 2 db**2| >= 1), and the integer difference is s1 * (da + db sqrt(2)) + db * e with
+# |e| < 1; so s1 > |db| (|da| + sqrt(2) |db|), which 3 n**2 bounds, gives both the same sign.
+# Every comparison the search makes, and every equality d(nb) + w == d(here), then comes out
+# as with the exact weights 1 and sqrt(2). The largest distance, about 1.5 n s1 <= 9 n**3, must
+# stay below the kernel's unseen marker 2**62: true up to ~790,000 free cells; larger grids
+# take the float64 fallback.
+_INT_LIMIT = 2**62
+
+
+def int_weights(n_free: int) -> tuple[int, int] | None:
+    """``(s1, s2)`` integer weights exact for any grid with ``n_free`` free cells, or None if they
+    would overflow int64 (then the float fallback is used)."""
+    k = (3 * n_free * n_free + n_free + 1).bit_length()
+    s1 = 1 << k
+    s2 = math.isqrt(2 * s1 * s1)  # floor(sqrt(2) s1), exact
+    s2 += 1 - s2 % 2  # the odd one of floor and floor + 1: |s2 - sqrt(2) s1| < 1
+    if (n_free + 1) * s2 + s2 >= _INT_LIMIT:
+        return None
+    return s1, s2
+
+
+# Goals are independent and the kernels release the GIL, so plain threads run slices of them
+# in parallel (numba's parallel=True would double the cold compile time for the same gain).
+# Below _MIN_PARALLEL_CELLS of work (goals x cells) a thread costs more than it saves.
+_MIN_PARALLEL_CELLS = 200_000
+_pool: ThreadPoolExecutor | None = None
+_pool_size = 0
+_pool_lock = threading.Lock()
+
+
+def _in_threads(kernel, head, goals, starts, tail, out, start_out, threads: int | None) -> None:
+    """``kernel(*head, goals[s], starts[s], *tail, out[s], start_out[s])`` over slices ``s``."""
+    global _pool, _pool_size
+    n = numba.get_num_threads() if threads is None else int(threads)
+    if n < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
+    work = len(goals) * out.shape[1]
+    n = max(1, min(n, len(goals), work // _MIN_PARALLEL_CELLS if threads is None else len(goals)))
+    if n == 1:
+        kernel(*head, goals, starts, *tail, out, start_out)
+        return
+    with _pool_lock:
+        if _pool is None or _pool_size < n:
+            if _pool is not None:
+                _pool.shutdown(wait=False)
+            _pool = ThreadPoolExecutor(max_workers=n, thread_name_prefix="first_moves")
+            _pool_size = n
+        pool = _pool
+    cuts = np.linspace(0, len(goals), n + 1).astype(int)
+    jobs = [pool.submit(kernel, *head, goals[a:b], starts[a:b], *tail, out[a:b], start_out[a:b])
+            for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    for job in jobs:
+        job.result()
+
+
+def _exact_from_int(keys: np.ndarray, s1: int, s2: int) -> np.ndarray:
+    """Integer-weight distances back to a + b sqrt(2): b = key / s2 modulo s1 (s2 is odd, s1 a
+    power of two, b < s1), then a = (key - b s2) / s1, both exact."""
+    out = np.full(keys.shape, np.inf)
+    ok = keys != K.DIJ_UNSEEN
+    key = keys[ok].astype(np.uint64)
+    inv = np.uint64(pow(s2, -1, s1))
+    b = (key * inv) & np.uint64(s1 - 1)  # uint64 products wrap modulo 2**64, a multiple of s1
+    a = (key - b * np.uint64(s2)) >> np.uint64(s1.bit_length() - 1)
+    out[ok] = a.astype(np.float64) + b.astype(np.float64) * math.sqrt(2.0)
+    return out
+
+
+def first_move_bits(grid, goals, starts, threads: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(bits (N, H, W) uint8, start_distances (N,) float64)`` for goals / starts ``(N, 2)``.
+
+    ``bits[i, r, c]`` bit k is set when move k (action k + 1) from (r, c) is allowed and
+    begins a shortest path to ``goals[i]``: the exact set, ties included. The distance maps
+    themselves are not kept (``distance_maps`` builds them). ``start_distances[i]`` is the
+    shortest distance from ``starts[i]`` rounded to float32 (``inf`` if unreachable), the
+    value ``distance_maps(..., float32)`` holds there. Goals run in parallel on ``threads``
+    threads (default: numba's thread count); the result does not depend on it.
+    """
+    grid = as_grid(grid)
+    goals = _cells(goals, "goals")
+    starts = _cells(starts, "starts")
+    if len(goals) != len(starts):
+        raise ValueError(f"{len(goals)} goals but {len(starts)} starts")
+    g = np.array([cell_index(grid, c, "goal") for c in goals], dtype=np.int64)
+    s = np.array([cell_index(grid, c, "start") for c in starts], dtype=np.int64)
+    h, w = grid.shape
+    n = len(g)
+    bits = np.empty((n, h * w), dtype=np.uint8)
+    start_d = np.empty(n, dtype=np.float64)
+    if n == 0:
+        return bits.reshape(n, h, w), start_d
+    n_free = int(h * w - grid.blocked.sum())
+    weights = int_weights(n_free) if grid.connectivity == 8 else None
+    if grid.connectivity == 8 and weights is None:
+        masks, dflat, costs, _ = flat_graph(grid)
+        K.first_moves_float(masks, dflat, costs, g, s, bits, start_d)
+        return bits.reshape(n, h, w), start_d
+    padded = np.ones((h + 2, w + 2), dtype=bool)
+    padded[1:-1, 1:-1] = grid.blocked
+    padded = padded.ravel()
+    d = grid.deltas
+    dflat = (d[:, 0] * (w + 2) + d[:, 1]).astype(np.int64).view(np.uint64)
+    gp = (g // w + 1) * (w + 2) + g % w + 1
+    sp = (s // w + 1) * (w + 2) + s % w + 1
+    if grid.connectivity == 4:
+        template = np.where(padded, K.BFS_BLOCKED, K.BFS_UNSEEN).astype(np.uint32)
+        steps = np.empty(n, dtype=np.uint32)
+        _in_threads(K.first_moves_bfs, (template, dflat), gp, sp, (w,), bits, steps, threads)
+        start_d[:] = np.where(steps == K.BFS_UNSEEN, np.inf, steps.astype(np.float32))
+    else:
+        if not np.array_equal(d, _DELTAS8):
+            raise ValueError(f"8-connected move order must be N NE E SE S SW W NW, got {d.tolist()}")
+        s1, s2 = weights
+        template = np.where(padded, K.DIJ_BLOCKED, K.DIJ_UNSEEN).astype(np.int64)
+        keys = np.empty(n, dtype=np.int64)
+        head = (template, dflat, bool(grid.corner_cutting), np.int64(s1), np.int64(s2))
+        _in_threads(K.first_moves_dijkstra, head, gp, sp, (w,), bits, keys, threads)
+        start_d[:] = _exact_from_int(keys, s1, s2).astype(np.float32)
+    return bits.reshape(n, h, w), start_d
+
+
+_DELTAS8 = np.array([[-1, 0], [-1, 1], [0, 1], [1, 1], [1, 0], [1, -1], [0, -1], [-1, -1]])
+
+
+def _cells(cells, what: str) -> np.ndarray:
+    cells = np.asarray(cells)
+    if cells.size == 0:
+        cells = cells.reshape(0, 2)
+    if cells.ndim != 2 or cells.shape[1] != 2:
+        raise ValueError(f"{what} must be (N, 2) (row, col) pairs, got shape {cells.shape}")
+    return cells
