@@ -24,6 +24,13 @@ SUMMARY_METRICS = ("isr", "makespan", "sum_of_costs", "path_length", "waits", "r
 TABLE_COLUMNS = (("isr", "ISR"), ("makespan", "makespan [steps]"), ("sum_of_costs", "sum of costs [steps]"),
                  ("path_length", "path length [cells]"), ("waits", "waits"), ("refusals", "refusals"),
                  ("seconds", "time [s]"), ("policy_seconds_per_step", "policy time / step [s]"))
+# Policy statistics worth a column when a policy reports them (planner+controller, BIOiB):
+# (stats key, label, "rate" for booleans shown as a share of episodes, else quartiles).
+POLICY_COLUMNS = (("deadlock", "deadlock rate", "rate"), ("replans", "replans", "quartiles"),
+                  ("waits_inserted", "waits inserted", "quartiles"),
+                  ("conflicts_found", "conflicts found", "quartiles"),
+                  ("random_impulses", "random impulses", "quartiles"),
+                  ("planning_seconds", "planning time [s]", "quartiles"))
 Z95 = 1.959963984540054
 
 
@@ -81,6 +88,10 @@ def summarize(records: Sequence[Mapping[str, Any]], keys: Sequence[str] = ("worl
             for name, value in (r.get("stats") or {}).items():
                 if (_numeric(value) or isinstance(value, bool)) and name not in stat_names:
                     stat_names.append(name)
+        for name in stat_names:
+            flags = [(r.get("stats") or {}).get(name) for r in group_records]
+            if all(isinstance(f, bool) for f in flags):
+                row[f"stats.{name}_rate"] = sum(flags) / n
         columns = [(m, [r.get(m) for r in group_records]) for m in metrics]
         columns += [(f"stats.{s}", [_as_float((r.get("stats") or {}).get(s)) for r in group_records])
                     for s in stat_names]
@@ -142,6 +153,19 @@ def markdown(rows: Sequence[Mapping[str, Any]], title: str = "", description: st
     parts.append("Metrics: median [first quartile, third quartile] over seeds, failed episodes included. "
                  "Success: successes/episodes with the Wilson 95% interval.")
     parts.append(markdown_table(header, body))
+    present = [c for c in POLICY_COLUMNS
+               if any(f"stats.{c[0]}_median" in r or f"stats.{c[0]}_rate" in r for r in rows)]
+    if present:
+        def cell(r, key, kind):
+            if kind == "rate":
+                rate = r.get(f"stats.{key}_rate")
+                return "-" if rate is None else f"{rate:.0%}"
+            return quartile_cell(r, f"stats.{key}")
+
+        parts.append("Policy statistics (as the policy reports them; '-' where it does not):")
+        stat_body = [[str(r["world"]), str(r["policy"])] + [cell(r, k, kind) for k, _, kind in present]
+                     for r in rows]
+        parts.append(markdown_table(["world", "policy"] + [label for _, label, _ in present], stat_body))
     return "\n\n".join(parts) + "\n"
 
 
