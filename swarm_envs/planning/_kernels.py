@@ -673,14 +673,18 @@ def _dijkstra_bits(template, dflat, cut, s1, s2, goal, dist, q1n, q1k, q2n, q2k,
 
 @numba.njit(cache=True, nogil=True)
 def _unpad_row(bits, width, out_row):
-    """Copy the padded per-cell bits of one goal into its (H * W) output row."""
-    wp = width + 2
-    h = out_row.shape[0] // width
+    """Copy the padded per-cell bits of one goal into its (H * W) output row.
+
+    Unsigned indices let LLVM vectorize the copy: with signed ones (negative-index
+    wraparound checks) it was 20x slower, 60 us per 256 x 256 goal."""
+    wp = np.uint64(width + 2)
+    w = np.uint64(width)
+    h = np.uint64(out_row.shape[0] // width)
     for r in range(h):
-        o = r * width
-        p = (r + 1) * wp + 1
-        for c in range(width):
-            out_row[o + c] = bits[p + c]
+        o = np.uint64(r) * w
+        p = (np.uint64(r) + _U1) * wp + _U1
+        for c in range(w):
+            out_row[o + np.uint64(c)] = bits[p + np.uint64(c)]
 
 
 @numba.njit(cache=True, nogil=True)

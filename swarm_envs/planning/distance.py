@@ -4,11 +4,16 @@ With only two edge weights (1 and sqrt(2)) Dijkstra needs no heap: two FIFO queu
 per weight class, stay sorted by themselves, so a map costs O(V + E). See
 ``_kernels.distance_fill``. Every move is reversible, so distances *to* the goal are the
 single-source distances *from* it.
+
+``first_move_bits`` is what an environment reset needs instead of the maps: per goal and
+cell, which moves begin a shortest path, computed exactly in one pass per goal without a
+float map (integer edge weights, see below), goals on several threads.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
 
@@ -51,26 +56,28 @@ def distance_maps(grid, goals, dtype=np.float32) -> np.ndarray:
 
 
 # -- first-move bits (what the environment's shortest-path channel reads) ----------------------
-# 8-connected grids use integer edge weights s1 = 2**k, s2 = an odd integer within 1 of sqrt(2) * 2**k.
-# Two simple paths differ by (da, db) straight / diagonal moves with |da|, |db| < n (n = free
-# cells). If da + db * sqrt(2) != 0 it is at least 1 / (|da| + sqrt(2) |db|) in size (because
-# |da**2 - 2 db**2| >= 1), and the integer difference is s1 * (da + db sqrt(2)) + db * e with
-# |e| < 1; so s1 > |db| (|da| + sqrt(2) |db|), which 3 n**2 bounds, gives both the same sign.
-# Every comparison the search makes, and every equality d(nb) + w == d(here), then comes out
-# as with the exact weights 1 and sqrt(2). The largest distance, about 1.5 n s1 <= 9 n**3, must
-# stay below the kernel's unseen marker 2**62: true up to ~790,000 free cells; larger grids
-# take the float64 fallback.
+# 8-connected grids use integer edge weights s1 = 2**k and s2, an odd integer within 1 of
+# sqrt(2) * 2**k. Two paths the search compares (a shortest path, or one plus a move) differ
+# by (da, db) straight / diagonal moves with |da|, |db| <= n = free cells + 1. If
+# da + db sqrt(2) != 0 it is at least 1 / (|da| + sqrt(2) |db|) in size (|da**2 - 2 db**2| >= 1),
+# and the integer difference is s1 (da + db sqrt(2)) + db e with |e| < 1; so s1 > 3 n**2 >
+# |db| (|da| + sqrt(2) |db|) gives both the same sign, and 0 only for da = db = 0. Every
+# comparison the search makes, and every equality d(nb) + w == d(here), comes out as with
+# the exact weights 1 and sqrt(2). The largest key, about 1.5 n s1 <= 9 n**3, must stay below
+# the kernel's unseen marker 2**62: true up to 856,157 free cells; larger grids take the
+# float64 fallback (the rule the environment used before: float32 maps, 1e-3 tolerance).
 _INT_LIMIT = 2**62
 
 
 def int_weights(n_free: int) -> tuple[int, int] | None:
     """``(s1, s2)`` integer weights exact for any grid with ``n_free`` free cells, or None if they
     would overflow int64 (then the float fallback is used)."""
-    k = (3 * n_free * n_free + n_free + 1).bit_length()
+    n = n_free + 1
+    k = (3 * n * n).bit_length()  # s1 = 2**k > 3 n**2
     s1 = 1 << k
     s2 = math.isqrt(2 * s1 * s1)  # floor(sqrt(2) s1), exact
     s2 += 1 - s2 % 2  # the odd one of floor and floor + 1: |s2 - sqrt(2) s1| < 1
-    if (n_free + 1) * s2 + s2 >= _INT_LIMIT:
+    if (n + 1) * s2 >= _INT_LIMIT:  # largest key: a path of n moves plus one more
         return None
     return s1, s2
 
@@ -82,6 +89,16 @@ _MIN_PARALLEL_CELLS = 200_000
 _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
 _pool_lock = threading.Lock()
+
+
+def _forget_pool_after_fork() -> None:
+    """A forked child inherits the pool object but none of its threads: work sent to it would
+    never run. The child starts without a pool (and with a fresh lock)."""
+    global _pool, _pool_size, _pool_lock
+    _pool, _pool_size, _pool_lock = None, 0, threading.Lock()
+
+
+os.register_at_fork(after_in_child=_forget_pool_after_fork)
 
 
 def _in_threads(kernel, head, goals, starts, tail, out, start_out, threads: int | None) -> None:

@@ -7,6 +7,8 @@ integer-weight kernels, written out here with numpy so that it cannot share a bu
 
 from __future__ import annotations
 
+import multiprocessing
+
 import numpy as np
 import pytest
 
@@ -96,7 +98,7 @@ def test_int_weights_bound():
         s1, s2 = D.int_weights(n)
         assert s1 > 3 * n * n and s2 % 2 == 1 and (s2 - 1) ** 2 < 2 * s1 * s1 < (s2 + 1) ** 2
         assert (n + 2) * s2 < 2**62
-    assert D.int_weights(900_000) is None
+    assert D.int_weights(856_157) is not None and D.int_weights(856_158) is None
 
 
 def test_integer_weights_order_near_ties_exactly():
@@ -119,6 +121,28 @@ def test_thread_count_does_not_change_the_result():
         for threads in (2, 3, 64):
             other = D.first_move_bits(grid, world.goals, world.starts, threads=threads)
             assert np.array_equal(one[0], other[0]) and np.array_equal(one[1], other[1])
+
+
+def _bits_in_child(conn, queue):
+    world = random_world(24, 24, 16, 0.3, seed=9)
+    grid = GridGraph(world.obstacles, connectivity=conn)
+    queue.put(D.first_move_bits(grid, world.goals, world.starts, threads=2)[0].sum())
+
+
+def test_forked_child_gets_a_working_thread_pool():
+    """The pool's threads do not survive fork; a child must not wait on them forever."""
+    world = random_world(24, 24, 16, 0.3, seed=9)
+    grid = GridGraph(world.obstacles, connectivity=8)
+    expected = D.first_move_bits(grid, world.goals, world.starts, threads=2)[0].sum()  # parent's pool
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_bits_in_child, args=(8, queue))
+    child.start()
+    child.join(timeout=60)
+    if child.is_alive():
+        child.kill()
+        pytest.fail("forked child hung in first_move_bits")
+    assert child.exitcode == 0 and queue.get(timeout=5) == expected
 
 
 def test_bad_input_is_named():
