@@ -82,6 +82,7 @@ class SwarmParallelEnv(ParallelEnv):
             for a in self.possible_agents
         }
         self._act_spaces = {a: spaces.Discrete(len(self._deltas)) for a in self.possible_agents}
+        self._space_seeds: dict[str, int] = {}  # agent -> seed its spaces get on first use
         self.state_space = spaces.Box(0.0, 1.0, shape=(3, int(h), int(w)), dtype=np.float32)
 
         self._cache = TablesCache()
@@ -94,10 +95,21 @@ class SwarmParallelEnv(ParallelEnv):
 
     # -- spaces ----------------------------------------------------------------------------
     def observation_space(self, agent: str) -> spaces.Space:
+        self._seed_spaces_of(agent)
         return self._obs_spaces[agent]
 
     def action_space(self, agent: str) -> spaces.Space:
+        self._seed_spaces_of(agent)
         return self._act_spaces[agent]
+
+    def _seed_spaces_of(self, agent: str) -> None:
+        """Seed an agent's spaces on first use after ``reset(seed)``: seeding a thousand spaces
+        up front costs ~25 ms a reset, and most training loops never sample from them."""
+        pending = self._space_seeds
+        if pending and agent in pending:
+            s = pending.pop(agent)
+            self._act_spaces[agent].seed(s)
+            self._obs_spaces[agent].seed(s)
 
     # -- world -----------------------------------------------------------------------------
     @property
@@ -136,9 +148,7 @@ class SwarmParallelEnv(ParallelEnv):
     def reset(self, seed: int | None = None, options: dict | None = None):
         if seed is not None:
             self._np_random, _ = seeding.np_random(seed)
-            for i, a in enumerate(self.possible_agents):
-                self._act_spaces[a].seed(seed + i)
-                self._obs_spaces[a].seed(seed + i)
+            self._space_seeds = {a: seed + i for i, a in enumerate(self.possible_agents)}
         options = options or {}
         world = options.get("world")
         if world is None:
