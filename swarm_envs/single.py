@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 import gymnasium
+import numpy as np
 
 from swarm_envs.config import ConfigError, EnvConfig
 from swarm_envs.env import SwarmParallelEnv
@@ -38,15 +39,23 @@ class SingleRobotEnv(gymnasium.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         obs, infos = self._env.reset(seed=seed, options=options)
-        return obs[self._agent], infos[self._agent]
+        return obs[self._agent], _own_copy(infos[self._agent])
 
     def step(self, action):
         obs, rew, term, trunc, infos = self._env.step({self._agent: action})
         a = self._agent
-        return obs[a], rew[a], term[a], trunc[a], infos[a]
+        return obs[a], rew[a], term[a], trunc[a], _own_copy(infos[a])
 
     def render(self):
         return self._env.render()
 
     def close(self) -> None:
         self._env.close()
+
+
+def _own_copy(info: dict) -> dict:
+    """The info with its own action mask: the swarm env shares one read-only mask array per cell
+    type between agents and steps, while Gymnasium asks for new data on every call."""
+    info = dict(info)
+    info["action_mask"] = np.array(info["action_mask"])
+    return info
