@@ -213,3 +213,16 @@ def test_config_from_yaml(tmp_path):
     broken.write_text("world: [unclosed\n")
     with pytest.raises(ConfigError, match=r"broken.yaml: line \d+: invalid YAML"):
         EnvConfig.from_yaml(broken)
+
+
+def test_action_masks_are_read_only_and_cannot_be_corrupted_by_a_user():
+    """Masks are shared per kind of cell, so writing into one must fail loudly instead of
+    silently changing other robots' masks."""
+    env = parallel_env(world="random:rows=12,cols=12,n_robots=10,density=0.3")
+    _, infos = env.reset(seed=1)
+    before = {a: info["action_mask"].tolist() for a, info in infos.items()}
+    for info in infos.values():
+        with pytest.raises(ValueError, match="read-only"):
+            info["action_mask"][0] = 0
+    _, infos = env.reset(seed=1)
+    assert {a: info["action_mask"].tolist() for a, info in infos.items()} == before
