@@ -287,13 +287,23 @@ def _run_local(experiment: Experiment, todo: list[Task], workers: int) -> Iterat
         for task in todo:
             yield run_task(experiment, task)
         return
-    # forkserver: workers start from a clean, preloaded server process instead of a fork of a parent
-    # that may hold threads (tqdm, torch) -- and without spawn's re-import of the caller's __main__.
+    yield from stream_in_pool(todo, _worker_task, workers, _init_worker, (experiment,),
+                              preload=["baselines.bench", "baselines.policy", "swarm_envs"])
+
+
+def stream_in_pool(tasks: list, worker: Callable, workers: int, initializer: Callable, initargs: tuple,
+                   preload: list[str]) -> Iterator:
+    """``worker(task)`` for every task in a process pool, results in completion order.
+
+    forkserver: workers start from a clean, preloaded server process instead of a fork of a
+    parent that may hold threads (tqdm, torch) -- and without spawn's re-import of the
+    caller's ``__main__``. On any error the tasks not yet started are cancelled.
+    """
     context = multiprocessing.get_context("forkserver")
-    context.set_forkserver_preload(["baselines.bench", "baselines.policy", "swarm_envs"])
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
-                             initargs=(experiment,)) as pool:
-        pending = {pool.submit(_worker_task, t) for t in todo}
+    context.set_forkserver_preload(preload)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=initializer,
+                             initargs=initargs) as pool:
+        pending = {pool.submit(worker, t) for t in tasks}
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)

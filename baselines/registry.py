@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from swarm_envs.worlds.spec import parse_value
 from swarm_envs.yaml_io import read_yaml
 
 
@@ -157,22 +158,6 @@ def _format_value(value: Any) -> str:
     if value is None:
         return "none"
     return str(value)
-
-
-def parse_value(text: str) -> Any:
-    """A spec-string value: int, float, true/false, none, else the stripped string."""
-    text = text.strip()
-    lowered = text.lower()
-    if lowered in ("true", "false"):
-        return lowered == "true"
-    if lowered in ("none", "null"):
-        return None
-    for convert in (int, float):
-        try:
-            return convert(text)
-        except ValueError:
-            pass
-    return text
 
 
 def parse_spec(text: str) -> PolicySpec:

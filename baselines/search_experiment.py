@@ -58,12 +58,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import multiprocessing
 import os
 import time
 import traceback
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -383,21 +381,10 @@ def _stream(experiment: SearchExperiment, todo: list[Task], workers: int) -> Ite
         for task in todo:
             yield run_task(experiment, task)
         return
-    # forkserver, as in baselines.bench: clean preloaded workers, no fork of a threaded parent
-    context = multiprocessing.get_context("forkserver")
-    context.set_forkserver_preload(["baselines.search_experiment", "swarm_envs.planning"])
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker,
-                             initargs=(experiment,)) as pool:
-        pending = {pool.submit(_worker_task, t) for t in todo}
-        try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for future in done:
-                    yield future.result()
-        except BaseException:
-            for future in pending:
-                future.cancel()
-            raise
+    from baselines.bench import stream_in_pool
+
+    yield from stream_in_pool(todo, _worker_task, workers, _init_worker, (experiment,),
+                              preload=["baselines.search_experiment", "swarm_envs.planning"])
 
 
 def run_search(experiment: SearchExperiment, workers: int | None = None,

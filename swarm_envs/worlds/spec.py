@@ -158,10 +158,14 @@ class WorldSpec:
         return f"WorldSpec({self.to_string()!r}, name={self.name!r})"
 
 
-def _parse_value(text: str) -> Any:
-    lowered = text.strip().lower()
+def parse_value(text: str) -> Any:
+    """A spec-string value (worlds and policies): int, float, true/false, none, else the string."""
+    text = text.strip()
+    lowered = text.lower()
     if lowered in ("true", "false"):
         return lowered == "true"
+    if lowered in ("none", "null"):
+        return None
     for convert in (int, float):
         try:
             return convert(text)
@@ -193,5 +197,5 @@ def parse_spec(text: str) -> WorldSpec:
                 raise WorldError(f"{where}bad part {part!r}: expected key=value")
             if key in params:
                 raise WorldError(f"{where}parameter {key!r} given twice")
-            params[key] = _parse_value(value.strip())
+            params[key] = parse_value(value)
     return WorldSpec(generator, normalize_params(generator, params, where))
