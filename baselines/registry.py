@@ -69,8 +69,13 @@ def _ppo(**options: Any):
     if path is None:
         raise PolicyError("policy 'ppo' needs the model file: 'ppo:PATH' or options {path: PATH}")
     model = Path(str(path))
+    if not model.is_file() and not model.is_absolute():
+        # The shipped model is found from any directory, as the catalog worlds are.
+        shipped = Path(__file__).resolve().parents[1] / model
+        model = shipped if shipped.is_file() else model
     if not model.is_file():
-        raise PolicyError(f"policy 'ppo': model file {str(path)!r} does not exist")
+        raise PolicyError(f"policy 'ppo': model file {str(path)!r} does not exist "
+                          f"(relative paths are tried from the working directory, then the repository)")
     cls = _load_attr("baselines.rl", "LearnedPolicy", "ppo",
                      hint="the learned policies need the RL extra: pip install -e '.[rl]'")
     key = (str(model.resolve()), model.stat().st_mtime_ns, tuple(sorted(options.items())))

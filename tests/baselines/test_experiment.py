@@ -199,3 +199,14 @@ def test_policy_files(tmp_path):
     with pytest.raises(PolicyError, match="'speed'"):
         make_policy(str(bad))
     assert PolicySpec("bioib", {"params": str(bare), "w_target": 1.0}).build().params.w_target == 1.0
+
+
+def test_the_shipped_model_is_found_from_any_directory(tmp_path, monkeypatch):
+    pytest.importorskip("sb3_contrib")
+    from baselines.registry import make_policy
+
+    monkeypatch.chdir(tmp_path)  # no models/ here: the repository's is used
+    policy = make_policy("ppo:models/ppo_default.zip")
+    assert hasattr(policy, "act")
+    with pytest.raises(Exception, match="nope.zip' does not exist"):
+        make_policy("ppo:models/nope.zip")
