@@ -47,12 +47,6 @@ def _resolve_world_source(world: Any):
     raise ConfigError(f"world must be a World, a WorldSpec or a string naming one, got {world!r}")
 
 
-def _read_only(array: np.ndarray) -> np.ndarray:
-    out = array.copy()
-    out.flags.writeable = False
-    return out
-
-
 class SwarmParallelEnv(ParallelEnv):
     """N robots on an R x C grid, moving at once; see the README for actions and observations."""
 
@@ -174,9 +168,8 @@ class SwarmParallelEnv(ParallelEnv):
         self._world = world
         self._tables = self._cache.get(world, cfg.connectivity, cfg.corner_cutting)
         self._obs_builder = ObservationBuilder(world.obstacles, cfg.obs_radius, self._tables.grid.deltas,
-                                               self._tables.first_moves, self._tables.move_masks)
+                                               self._tables.first_moves)
         self._stepper = JointStepper(self._tables.move_masks, self._deltas)
-        self._mask_objects = [_read_only(row) for row in self._tables.action_mask_rows]
         self._goal_cells = [tuple(g) for g in world.goals.tolist()]
         h, w = self.grid_shape
         if self._cell_tuples is None and h * w <= _CELL_TUPLES_MAX:
@@ -337,9 +330,9 @@ class SwarmParallelEnv(ParallelEnv):
         else:
             positions = list(map(tuple, pos.tolist()))
         # Masks depend only on the cell (walls, obstacles, corners), so each agent gets the
-        # read-only array of its cell's move code rather than a new array per agent and step.
+        # read-only row of its cell's move code rather than a new array per agent and step.
         codes = self._tables.move_codes[pos[:, 0], pos[:, 1]].tolist()
-        masks = list(map(self._mask_objects.__getitem__, codes))
+        masks = list(map(self._tables.action_mask_views.__getitem__, codes))
         infos = {
             a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
             for a, p, g, ag, m, rf in zip(agents, positions, goal_cells, on_goal.tolist(), masks,

@@ -31,9 +31,9 @@ CHANNELS = ("obstacles", "robots", "goal", "shortest_path")
 
 
 @numba.njit(cache=True, nogil=True)
-def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, first_moves, move_masks, deltas,
-            radius, out, masks_out):
-    """Fill ``out[j]`` with the window of robot ``rows[j]`` and ``masks_out[j]`` with its action mask.
+def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, first_moves, deltas, radius,
+            out):
+    """Fill ``out[j]`` with the window of robot ``rows[j]``.
 
     ``padded_robots`` is an all-zero uint8 scratch of the padded grid's shape; it is marked
     with the present robots here and cleared again before returning. Each channel is written
@@ -49,9 +49,6 @@ def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, fi
         i = rows[j]
         r0 = positions[i, 0]  # the window's top-left corner in padded coordinates
         c0 = positions[i, 1]
-        masks_out[j, 0] = 1
-        for k in range(n_moves):
-            masks_out[j, k + 1] = move_masks[r0, c0, k]
         window = out[j]
         window[2] = 0.0
         window[3] = 0.0
@@ -89,8 +86,8 @@ def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, fi
 class ObservationBuilder:
     """Windows of one world: the padded obstacle grid is built once per reset."""
 
-    def __init__(self, obstacles: np.ndarray, radius: int, deltas: np.ndarray, first_moves: np.ndarray,
-                 move_masks: np.ndarray) -> None:
+    def __init__(self, obstacles: np.ndarray, radius: int, deltas: np.ndarray,
+                 first_moves: np.ndarray) -> None:
         self.radius = radius
         self.size = 2 * radius + 1
         self.shape = (len(CHANNELS), self.size, self.size)
@@ -98,24 +95,14 @@ class ObservationBuilder:
         self._padded_robots = np.zeros_like(self._padded_obstacles)
         self._deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # moves without wait; bit k = row k
         self._first_moves = first_moves
-        self._move_masks = move_masks
-
-    def build_with_masks(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
-                         rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Windows (L, 4, S, S) float32 and action masks (L, n_actions) int8 (wait first) of robots ``rows``.
-
-        The masks ride along because the kernel already visits each robot's cell.
-        """
-        out = np.empty((len(rows),) + self.shape, dtype=np.float32)
-        masks = np.empty((len(rows), len(self._deltas) + 1), dtype=np.int8)
-        if len(rows):
-            _gather(rows, positions, goals, present, self._padded_obstacles, self._padded_robots,
-                    self._first_moves, self._move_masks, self._deltas, self.radius, out, masks)
-        return out, masks
 
     def build(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
               rows: np.ndarray | None = None) -> np.ndarray:
         """(L, 4, S, S) float32 windows of robots ``rows`` (default all; absent robots get all-zero rows)."""
         if rows is None:
             rows = np.arange(len(positions))
-        return self.build_with_masks(positions, goals, present, rows)[0]
+        out = np.empty((len(rows),) + self.shape, dtype=np.float32)
+        if len(rows):
+            _gather(rows, positions, goals, present, self._padded_obstacles, self._padded_robots,
+                    self._first_moves, self._deltas, self.radius, out)
+        return out

@@ -30,6 +30,7 @@ class WorldTables:
     start_distances: np.ndarray  # (N,) float64, single-robot shortest path lengths
     move_codes: np.ndarray  # (H, W) int64: the cell's move mask as bits, an index into action_mask_rows
     action_mask_rows: np.ndarray  # (2**n_moves, n_actions) int8: action masks (wait first) by code
+    action_mask_views: list = field(repr=False, compare=False)  # the rows as read-only arrays, for infos
     _distance_maps: list = field(default_factory=list, repr=False, compare=False)
 
     @property
@@ -62,7 +63,8 @@ class WorldTables:
         start_d.setflags(write=False)
         move_masks = grid.move_masks()
         codes = (move_masks.astype(np.int64) << np.arange(move_masks.shape[2])).sum(axis=2)
-        return cls(world, grid, move_masks, first, start_d, codes, action_mask_rows(move_masks.shape[2]))
+        rows = action_mask_rows(move_masks.shape[2])
+        return cls(world, grid, move_masks, first, start_d, codes, rows, list(rows))
 
 
 def action_mask_rows(n_moves: int) -> np.ndarray:
