@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from swarm_envs.yaml_io import read_yaml
+from swarm_envs.yaml_io import read_yaml_mapping
 
 ON_GOAL_MODES = ("stay", "finish")
 RENDER_MODES = (None, "rgb_array", "human")
@@ -97,11 +97,7 @@ class EnvConfig:
     def from_yaml(cls, path: str | Path) -> EnvConfig:
         """Load a YAML config (``yaml.safe_load``); a relative world path is taken from the file's folder."""
         path = Path(path)
-        data = read_yaml(path, ConfigError, "config")
-        if data is None:
-            data = {}
-        if not isinstance(data, dict):
-            raise ConfigError(f"{path}: a config must be a mapping of fields, got {type(data).__name__}")
+        data = read_yaml_mapping(path, ConfigError, "a config")
         world = data.get("world")
         if isinstance(world, str) and world.endswith((".yaml", ".yml")) and not Path(world).is_absolute():
             candidate = path.parent / world

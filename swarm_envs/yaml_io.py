@@ -33,3 +33,14 @@ def read_yaml(path: str | Path, error: type[Exception] = ValueError, what: str =
         mark = getattr(err, "problem_mark", None)
         where = f" line {mark.line + 1}:" if mark is not None else ""
         raise error(f"{path}:{where} invalid YAML: {getattr(err, 'problem', None) or err}") from None
+
+
+def read_yaml_mapping(path: str | Path, error: type[Exception] = ValueError, what: str = "file") -> dict:
+    """``read_yaml`` for files that hold a mapping of fields: an empty file is ``{}``, any other
+    document (a list, a scalar) is ``error`` naming the file."""
+    data = read_yaml(path, error, what)
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise error(f"{path}: {what} must be a mapping of fields, got {type(data).__name__}")
+    return data

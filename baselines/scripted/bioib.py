@@ -66,7 +66,7 @@ import numpy as np
 
 from swarm_envs import actions as action_table
 from swarm_envs.planning import GridGraph, distance_maps
-from swarm_envs.yaml_io import read_yaml
+from swarm_envs.yaml_io import read_yaml_mapping
 
 ORDERS = ("random", "sorted")
 TARGET_METRICS = ("euclidean", "geodesic")
@@ -145,11 +145,7 @@ class BIOiBParams:
     def from_yaml(cls, path: str | Path) -> BIOiBParams:
         """Load a policy file (``policy: bioib`` + ``options:``) or a flat mapping of options."""
         path = Path(path)
-        data = read_yaml(path, ValueError, "BIOiB options")
-        if data is None:
-            data = {}
-        if not isinstance(data, dict):
-            raise ValueError(f"{path}: expected a mapping of BIOiB options, got {type(data).__name__}")
+        data = read_yaml_mapping(path, ValueError, "a BIOiB options file")
         if "options" in data:
             extra = [k for k in data if k not in _POLICY_FILE_KEYS]
             if extra:
