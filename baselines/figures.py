@@ -28,6 +28,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
+from swarm_envs.atomic import atomic_output  # noqa: E402
+
 START_COLOUR = "#1f4fd1"
 GOAL_COLOUR = "#1a9a3a"
 OBSTACLE_COLOUR = "#2b2b30"
@@ -50,13 +52,11 @@ def _save(fig, path: str | os.PathLike) -> None:
     """PNG to a temporary name, then renamed: a crash never leaves a truncated picture at ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial")
     try:
-        fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format="png")
-        os.replace(tmp, path)
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format="png")
     finally:
         plt.close(fig)
-        tmp.unlink(missing_ok=True)
 
 
 def _panel_size(shape: tuple[int, int]) -> tuple[float, float]:

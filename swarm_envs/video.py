@@ -15,14 +15,14 @@ so a GIF may hold fewer frames than were given while playing for the same time.
 
 from __future__ import annotations
 
-import contextlib
 import numbers
 import os
-import secrets
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 import numpy as np
+
+from swarm_envs.atomic import atomic_output
 
 FORMATS = (".mp4", ".gif")
 MP4_CRF = 18  # libx264 constant rate factor: visually lossless for flat-coloured grid pictures
@@ -50,34 +50,12 @@ def save(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float = 8) 
     if first is None:
         raise ValueError(f"{path}: no frames to write (the frame sequence is empty)")
 
-    tmp = _temporary_next_to(path)
-    try:
+    with atomic_output(path) as tmp:
         if ext == ".mp4":
             _write_mp4(tmp, first, checked, fps)
         else:
             _write_gif(tmp, first, checked, fps)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
     return path
-
-
-def _temporary_next_to(path: Path) -> Path:
-    """Create an empty, uniquely named file beside ``path`` (same file system, so the rename is atomic).
-
-    Not ``tempfile.mkstemp``: its files are private (mode 0600), and the video would keep that mode
-    after the rename; ``os.open`` with 0o666 gives the mode the user's umask asks for.
-    """
-    for _ in range(100):
-        candidate = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp{path.suffix.lower()}")
-        try:
-            os.close(os.open(candidate, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
-        except FileExistsError:
-            continue
-        return candidate
-    raise FileExistsError(f"{path}: could not create a temporary file next to it")
 
 
 def _checked(frames: Iterable[np.ndarray]) -> Iterator[np.ndarray]:
