@@ -587,12 +587,6 @@ def weights_figure(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]], t
 
 # -- output -----------------------------------------------------------------------------------
 
-def write_csv(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]]) -> None:
-    from baselines.summary import write_csv as write
-
-    write(path, rows)
-
-
 def experiment_summary(experiment: SearchExperiment) -> dict[str, Any]:
     """The resolved experiment, stored next to the records so that a run says what it ran."""
     from baselines.bench import json_safe
@@ -615,6 +609,7 @@ def write_outputs(out: str | os.PathLike, experiment: SearchExperiment, records:
                   figures: bool = True) -> list[Path]:
     """records.jsonl, summary.md, summary.csv, experiment.json and figures/ into ``out``, atomically."""
     from baselines.bench import StagedDir, write_records
+    from baselines.summary import write_csv
 
     rows = summarize(experiment, records)
     names = ["records.jsonl", "summary.md", "summary.csv", "experiment.json"]

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from baselines.experiment import Experiment, Sweep
-from baselines.summary import fmt, markdown_table, quartiles, wilson_interval
+from baselines.summary import fmt, markdown_table, quartiles, wilson_interval, write_csv
 
 KPIS: tuple[tuple[str, str, str], ...] = (
     ("time_per_iteration", "avg. time/iter. [s]", "min"),
@@ -184,12 +184,6 @@ def markdown(sweep: Sweep, rows: Sequence[Mapping[str, Any]]) -> str:
 def _quartile(row: Mapping[str, Any], name: str) -> str:
     median, q25, q75 = row[f"{name}_median"], row[f"{name}_q25"], row[f"{name}_q75"]
     return fmt(median) if q25 == q75 else f"{fmt(median)} [{fmt(q25)}, {fmt(q75)}]"
-
-
-def write_csv(path: str | os.PathLike, rows: Sequence[Mapping[str, Any]]) -> None:
-    from baselines.summary import write_csv as write
-
-    write(path, [{k: ("" if v is None else v) for k, v in r.items()} for r in rows])
 
 
 def write_outputs(out: str | os.PathLike, sweep: Sweep, experiment: Experiment, records: list[dict],
