@@ -166,10 +166,12 @@ class SwarmParallelEnv(ParallelEnv):
             )
         cfg = self.config
         self._world = world
-        self._tables = self._cache.get(world, cfg.connectivity, cfg.corner_cutting)
-        self._obs_builder = ObservationBuilder(world.obstacles, cfg.obs_radius, self._tables.grid.deltas,
-                                               self._tables.first_moves)
-        self._stepper = JointStepper(self._tables.move_masks, self._deltas)
+        tables = self._cache.get(world, cfg.connectivity, cfg.corner_cutting)
+        if tables is not self._tables:  # the same world again keeps its padded grids and scratch
+            self._obs_builder = ObservationBuilder(world.obstacles, cfg.obs_radius, tables.grid.deltas,
+                                                   tables.first_moves)
+            self._stepper = JointStepper(tables.move_masks, self._deltas)
+        self._tables = tables
         self._goal_cells = [tuple(g) for g in world.goals.tolist()]
         h, w = self.grid_shape
         if self._cell_tuples is None and h * w <= _CELL_TUPLES_MAX:
