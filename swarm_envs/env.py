@@ -26,12 +26,10 @@ from swarm_envs.config import ConfigError, EnvConfig
 from swarm_envs.core.dynamics import JointStepper
 from swarm_envs.core.metrics import EpisodeMetrics
 from swarm_envs.core.observations import CHANNELS, ObservationBuilder
-from swarm_envs.core.rewards import base_rewards
+from swarm_envs.core.recycling import RecycledDicts
 from swarm_envs.core.state import TablesCache, WorldTables
+from swarm_envs.core.step import AT_GOAL, ON_GOAL, REFUSED, advance, reward_weights
 from swarm_envs.worlds.world import World
-
-# Grids up to this many cells keep a table of (row, col) tuples for the infos (~60 bytes a cell).
-_CELL_TUPLES_MAX = 512 * 512
 
 
 def _resolve_world_source(world: Any):
@@ -75,6 +73,7 @@ class SwarmParallelEnv(ParallelEnv):
 
         self._deltas = action_table.deltas(config.connectivity)
         self._move_costs = action_table.move_costs(config.connectivity)
+        self._reward_weights = reward_weights(config.rewards)
         size = 2 * config.obs_radius + 1
         # One space object per agent, so that each can be seeded on its own.
         self._obs_spaces = {
@@ -88,7 +87,8 @@ class SwarmParallelEnv(ParallelEnv):
         self._cache = TablesCache()
         self._np_random, _ = seeding.np_random(None)
         self._tables: WorldTables | None = None
-        self._cell_tuples: list[tuple[int, int]] | None = None  # (row, col) of each cell, from the 1st reset
+        self._uniform: dict[bool, tuple[list, dict]] = {}  # {agent: value} dicts to copy, see _same_for_all
+        self._info_dicts = RecycledDicts(n, INFO_KEYS)
         self._renderer = None
         self._window = None
         self._trail: deque[np.ndarray] = deque(maxlen=max(config.trail_length, 1))
@@ -173,14 +173,13 @@ class SwarmParallelEnv(ParallelEnv):
             self._stepper = JointStepper(tables.move_masks, self._deltas)
         self._tables = tables
         self._goal_cells = [tuple(g) for g in world.goals.tolist()]
-        h, w = self.grid_shape
-        if self._cell_tuples is None and h * w <= _CELL_TUPLES_MAX:
-            self._cell_tuples = [(r, c) for r in range(h) for c in range(w)]
         n = self.n_robots
         self._pos = world.starts.astype(np.int64).copy()
         self._present = np.ones(n, dtype=bool)
         self._occ = np.full(world.shape, -1, dtype=np.int64)
         self._occ[self._pos[:, 0], self._pos[:, 1]] = np.arange(n)
+        self._codes = tables.move_codes[self._pos[:, 0], self._pos[:, 1]]
+        self._all_rows = np.arange(n)
         self._t = 0
         self._refused = np.zeros(n, dtype=bool)
         self._metrics = EpisodeMetrics(n, float(self._tables.start_distances.sum()))
@@ -207,17 +206,18 @@ class SwarmParallelEnv(ParallelEnv):
         cfg, rw = self.config, self.config.rewards
         live, rows = self.agents, self._live
         acted = self._present.copy()
-        joint = self._joint_action(actions, acted)
-
         at_goal_before = self._at_goal_now
         previous = self._pos.copy() if rw.progress else None
-        moved = self._stepper.apply(self._pos, joint, acted, self._occ)
+        outcome = None
+        values = self._action_values(actions)
+        if values is not None:
+            outcome = self._advance(self._live, values, acted, at_goal_before)
+        if outcome is None:  # not the usual call, or a bad value: the per-agent path names the culprit
+            outcome = self._advance(self._all_rows, self._checked_joint_action(actions, acted), acted,
+                                    at_goal_before)
+        flags, reward, everyone_at_goal = outcome
         self._t += 1
-        refused, self._on_goal, at_goal_after = self._metrics.record(
-            acted, joint, moved, self._move_costs, self._pos, self._world.goals, at_goal_before)
-        self._refused = refused
-
-        reward = base_rewards(rw, refused, at_goal_before, at_goal_after, acted)
+        self._refused, self._on_goal, at_goal_after = flags[REFUSED], flags[ON_GOAL], flags[AT_GOAL]
         if rw.progress:
             dmaps = self._tables.distance_maps
             idx = np.arange(self.n_robots)
@@ -227,11 +227,11 @@ class SwarmParallelEnv(ParallelEnv):
 
         truncate = self._t >= cfg.max_steps
         if cfg.on_goal == "stay":
-            solved = bool(at_goal_after.all())  # everyone is on the grid in "stay" mode
-            terminated = dict.fromkeys(live, solved)
+            solved = everyone_at_goal  # everyone is on the grid in "stay" mode
+            terminated = self._same_for_all(live, solved)
             if solved and rw.success:
                 reward += np.where(acted, rw.success, 0.0)
-            truncated = dict.fromkeys(live, truncate and not solved)
+            truncated = self._same_for_all(live, truncate and not solved)
             keep = None if not (solved or truncate) else np.zeros(len(rows), dtype=bool)
             self._at_goal_now = at_goal_after
         else:
@@ -241,7 +241,8 @@ class SwarmParallelEnv(ParallelEnv):
             self._finish(arrived)
             if not self._present.any() and rw.success:
                 reward += np.where(acted, rw.success, 0.0)
-            truncated = dict(zip(live, (~gone & truncate).tolist(), strict=True))
+            truncated = (dict(zip(live, (~gone).tolist(), strict=True)) if truncate
+                         else self._same_for_all(live, False))
             keep = None if not (truncate or gone.any()) else ~gone & (not truncate)
             self._at_goal_now = at_goal_after & self._present
 
@@ -258,26 +259,38 @@ class SwarmParallelEnv(ParallelEnv):
             summary = self.episode_metrics()
             for a in live:
                 infos[a]["episode"] = dict(summary)
+            self._info_dicts.forget()  # they have a sixth key now
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terminated, truncated, infos
 
-    def _joint_action(self, actions: dict, present: np.ndarray) -> np.ndarray:
-        """(N,) int64 actions; robots missing from ``actions`` or off the grid wait.
+    def _advance(self, rows: np.ndarray, values: np.ndarray, acted: np.ndarray,
+                 at_goal_before: np.ndarray):
+        return advance(self._stepper, self._metrics, self._reward_weights, rows, values, self._pos, acted,
+                       self._occ, self._move_costs, self._world.goals, at_goal_before,
+                       self._tables.move_codes, self._codes)
 
-        The usual call names exactly the live agents in order with integer actions: that is
-        checked and converted with array operations. Anything else takes the per-agent path,
-        which also names the culprit when an agent or action is invalid.
+    def _action_values(self, actions: dict) -> np.ndarray | None:
+        """The actions of the usual call as one int64 or float64 array, in live-agent order.
+
+        The usual call names exactly the live agents, in order, with numbers; the step kernel
+        checks the numbers. Anything else (None) takes the per-agent path.
         """
-        n = self.n_robots
         if len(actions) == len(self.agents) and list(actions) == self.agents:
             values = np.asarray(list(actions.values()))
-            if values.dtype.kind in "iufb":  # strings, objects, complex: the per-agent path decides
-                if values.dtype.kind != "f" and values.dtype != np.int64:
-                    values = values.astype(np.int64)
-                joint = self._stepper.scatter(self._live, values, present)
-                if joint is not None:
-                    return joint
+            kind = values.dtype.kind
+            if kind in "iub" and values.dtype != np.int64:
+                return values.astype(np.int64)
+            if kind == "f" and values.dtype != np.float64:
+                return values.astype(np.float64)
+            if kind in "if":  # strings, objects, complex: the per-agent path decides
+                return values
+        return None
+
+    def _checked_joint_action(self, actions: dict, present: np.ndarray) -> np.ndarray:
+        """(N,) int64 actions, agent by agent; robots missing from ``actions`` or off the grid wait.
+        Raises ValueError naming the first unknown agent or invalid action."""
+        n = self.n_robots
         joint = np.zeros(n, dtype=np.int64)
         for agent, action in actions.items():
             i = self.agent_name_mapping.get(agent)
@@ -290,6 +303,16 @@ class SwarmParallelEnv(ParallelEnv):
                 raise ValueError(f"{agent}: action {action!r} is not in 0..{len(self._deltas) - 1}")
             joint[i] = a
         return joint
+
+    def _same_for_all(self, agents: list[str], value: bool) -> dict[str, bool]:
+        """``{agent: value}`` for ``agents``, copied from a kept dict: ``dict.copy`` duplicates the
+        key table in one go where ``dict.fromkeys`` inserts key by key (3 us against 40 us at
+        1,024 agents). The kept dict is rebuilt whenever the live list is a new one."""
+        kept = self._uniform.get(value)
+        if kept is None or kept[0] is not agents or len(kept[1]) != len(agents):
+            kept = (agents, dict.fromkeys(agents, value))
+            self._uniform[value] = kept
+        return kept[1].copy()
 
     def episode_metrics(self) -> dict:
         """Metrics of the episode so far (the same dict the last step puts in ``infos[a]["episode"]``)."""
@@ -317,30 +340,29 @@ class SwarmParallelEnv(ParallelEnv):
         One kernel call writes every window and action mask into two arrays; each agent gets
         views of its rows, and its info dict is filled from whole-array ``tolist`` reads.
         """
-        windows = self._obs_builder.build(self._pos, self._world.goals, self._present, rows)
+        windows = self._obs_builder.build_views(self._pos, self._world.goals, self._present, rows)
         obs = dict(zip(agents, windows, strict=True))
         if len(rows) == self.n_robots:
-            pos, goal_cells, on_goal, refused = self._pos, self._goal_cells, self._on_goal, self._refused
+            pos, codes, goal_cells = self._pos, self._codes, self._goal_cells
+            on_goal, refused = self._on_goal, self._refused
         else:
-            pos, on_goal, refused = self._pos[rows], self._on_goal[rows], self._refused[rows]
+            pos, codes = self._pos[rows], self._codes[rows]
+            on_goal, refused = self._on_goal[rows], self._refused[rows]
             goal_cells = [self._goal_cells[i] for i in rows.tolist()]
-        # Positions come from a table of (row, col) tuples, one per cell: immutable, so sharing
-        # them is safe, and it spares the garbage collector a thousand new tuples per step.
-        cells = self._cell_tuples
-        if cells is not None:
-            positions = list(map(cells.__getitem__, (pos[:, 0] * self.grid_shape[1] + pos[:, 1]).tolist()))
-        else:
-            positions = list(map(tuple, pos.tolist()))
-        # Masks depend only on the cell (walls, obstacles, corners), so each agent gets the
-        # read-only row of its cell's move code rather than a new array per agent and step.
-        codes = self._tables.move_codes[pos[:, 0], pos[:, 1]].tolist()
-        masks = list(map(self._tables.action_mask_views.__getitem__, codes))
-        infos = {
-            a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
-            for a, p, g, ag, m, rf in zip(agents, positions, goal_cells, on_goal.tolist(), masks,
-                                          refused.tolist(), strict=True)
-        }
-        return obs, infos
+        # zip makes the (row, col) tuples in C from two lists of ints (a per-cell table of shared
+        # tuples was slower: its random reads miss the cache). A mask depends only on the cell
+        # (walls, obstacles, corners), so each agent gets the read-only row of its cell's move
+        # code (computed by the step kernel) rather than a new array per agent and step.
+        positions = list(zip(pos[:, 0].tolist(), pos[:, 1].tolist(), strict=True))
+        masks = list(map(self._tables.action_mask_views.__getitem__, codes.tolist()))
+        columns = (positions, goal_cells, on_goal.tolist(), masks, refused.tolist())
+        dicts = self._info_dicts.take()
+        dicts = dicts if len(dicts) == len(agents) else dicts[:len(agents)]
+        _fill_infos(dicts, *columns)
+        if not self._info_dicts.intact(dicts):
+            dicts = self._info_dicts.take()[:len(agents)]
+            _fill_infos(dicts, *columns)
+        return obs, dict(zip(agents, dicts, strict=True))
 
     def _observations(self, agents: list[str] | None = None) -> dict[str, np.ndarray]:
         """Observation dict of ``agents`` (default: the live ones), without infos; for tools and tests."""
@@ -397,6 +419,19 @@ class SwarmParallelEnv(ParallelEnv):
         if self._window is not None:
             self._window.close()
             self._window = None
+
+
+INFO_KEYS = ("position", "goal", "at_goal", "action_mask", "refused")
+
+
+def _fill_infos(dicts: list[dict], positions, goals, at_goal, masks, refused) -> None:
+    """Set every entry of ``INFO_KEYS`` in the (recycled or new) info dicts, in key order."""
+    for d, p, g, ag, m, rf in zip(dicts, positions, goals, at_goal, masks, refused, strict=True):
+        d["position"] = p
+        d["goal"] = g
+        d["at_goal"] = ag
+        d["action_mask"] = m
+        d["refused"] = rf
 
 
 def parallel_env(config: EnvConfig | None = None, **kwargs: Any) -> SwarmParallelEnv:

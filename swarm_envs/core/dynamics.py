@@ -20,9 +20,9 @@ two movers, and refusals only ever stop movers, so they are checked once, in the
 
 The rule runs as one compiled kernel (``_resolve``) over flat cell ids ``row * W + col``:
 a step of 1,024 robots costs tens of microseconds instead of a few dozen NumPy calls, which
-is what dominates small swarms. ``apply_joint_action`` is the environment's entry point (it
-also moves the robots); ``static_valid`` and ``resolve_moves`` expose the two stages on
-their own for tests and tools.
+is what dominates small swarms. The environment runs ``_joint_step`` (which also moves the
+robots) through ``core.step``; ``static_valid`` and ``resolve_moves`` expose the two stages
+on their own for tests and tools.
 """
 
 from __future__ import annotations
@@ -135,28 +135,13 @@ def _scatter_actions(rows, values, present, n_actions, joint):
 
 
 class JointStepper:
-    """Applies joint actions to one episode's positions; owns the scratch buffers of the kernel."""
+    """The per-world inputs of ``_joint_step``: move masks, the action table, and the scratch it needs."""
 
     def __init__(self, move_masks: np.ndarray, deltas: np.ndarray) -> None:
         self.move_masks = np.ascontiguousarray(move_masks)
         self.deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # action table, wait included
         h, w = move_masks.shape[:2]
-        self._claims = np.zeros(h * w, dtype=np.int32)
-
-    def scatter(self, rows: np.ndarray, values: np.ndarray, present: np.ndarray) -> np.ndarray | None:
-        """(N,) int64 joint action from the actions (int64 or float ``values``) of robots ``rows``; others
-        (and robots off the grid) wait. None if a value is not an action, for the caller to report."""
-        joint = np.empty(len(present), dtype=np.int64)
-        ok = _scatter_actions(rows, values, present, len(self.deltas), joint)
-        return joint if ok else None
-
-    def apply(self, positions: np.ndarray, actions: np.ndarray, present: np.ndarray,
-              occupancy: np.ndarray) -> np.ndarray:
-        """Move robots in place (``positions`` (N, 2), ``occupancy`` (H, W), both int64); return ``moved``."""
-        moved = np.empty(len(positions), dtype=np.bool_)
-        _joint_step(positions, actions, present, self.move_masks, self.deltas, occupancy.reshape(-1),
-                    self._claims, moved)
-        return moved
+        self.claims = np.zeros(h * w, dtype=np.int32)  # all-zero scratch of the conflict rounds
 
 
 def static_valid(

@@ -59,23 +59,6 @@ class EpisodeMetrics:
     def start(self, at_goal: np.ndarray) -> None:
         self.arrival[at_goal] = 0
 
-    def record(self, acted: np.ndarray, joint: np.ndarray, moved: np.ndarray, move_costs: np.ndarray,
-               positions: np.ndarray, goals: np.ndarray, at_goal_before: np.ndarray):
-        """One step, after the move. ``acted``: robots on the grid this step; ``joint``: the
-        actions (0 = wait); ``move_costs``: cost per action.
-
-        Returns ``(refused, on_goal, at_goal)``: moves the environment refused, robots whose
-        cell is their goal, and those of them that acted (both modes count these as arrived).
-        """
-        self.steps += 1
-        n = self.n
-        refused = np.empty(n, dtype=np.bool_)
-        on_goal = np.empty(n, dtype=np.bool_)
-        at_goal = np.empty(n, dtype=np.bool_)
-        _record(self.steps, acted, joint, moved, move_costs, positions, goals, at_goal_before, self.arrival,
-                self.path_length, self.moves, self.waits, self.refusals, refused, on_goal, at_goal)
-        return refused, on_goal, at_goal
-
     def summary(self, done: np.ndarray) -> dict:
         """``done``: robots on their goal (or finished) at the end of the episode."""
         costs = np.where(done & (self.arrival >= 0), self.arrival, self.steps)

@@ -17,8 +17,9 @@ when the move to it is allowed and ``d(neighbour) + w(move) == d(here)``), one b
 robot and cell instead of a float32 distance.
 
 All windows are written by one compiled kernel straight into the (L, 4, S, S) array the
-environment hands out (one view per agent); padding the obstacle grid by ``r`` makes the
-border a plain copy, so the kernel has no bounds checks. The per-robot reference it is
+environment hands out (one view per agent; ``core.recycling`` reuses the buffers nobody
+holds); padding the obstacle grid by ``r`` makes the border a plain copy, so the kernel has
+no bounds checks. The per-robot reference it is
 tested against is in ``tests/env/test_throughput_equivalence.py``.
 """
 
@@ -27,7 +28,22 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from swarm_envs.core.recycling import RecycledArrays
+
 CHANNELS = ("obstacles", "robots", "goal", "shortest_path")
+_DEFAULT_SIZE = 11  # the window side at the default radius of 5 (EnvConfig.obs_radius)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")  # inlined, so the constant size reaches LLVM
+def _copy_window(flat, dst, obstacles, robots, src, pad_width, size):
+    """Channels 0 and 1 of one window: ``size`` rows of the padded grids from flat offset ``src``."""
+    area = size * size
+    for _ in range(size):
+        for b in range(size):
+            flat[dst + b] = obstacles[src + b]
+            flat[dst + area + b] = robots[src + b]
+        src += pad_width
+        dst += size
 
 
 @numba.njit(cache=True, nogil=True)
@@ -36,51 +52,58 @@ def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, fi
     """Fill ``out[j]`` with the window of robot ``rows[j]``.
 
     ``padded_robots`` is an all-zero uint8 scratch of the padded grid's shape; it is marked
-    with the present robots here and cleared again before returning. Each channel is written
-    as one contiguous block (twice as fast as interleaving the four channels).
+    with the present robots here and cleared again before returning. Every array is addressed
+    through flat offsets: numba then drops the per-axis index arithmetic and negative-index
+    checks of ``window[k, a, b]`` (1.3x faster than indexing a 3-d view, 2x faster than slice
+    copies), and the default window size is a compile-time constant in the copy (another
+    1.3-1.45x).
     """
     size = 2 * radius + 1
+    area = size * size
     n = positions.shape[0]
+    pad_width = padded_obstacles.shape[1]
+    obstacles = padded_obstacles.ravel()
+    robots = padded_robots.ravel()
+    flat = out.reshape(out.size)
     for i in range(n):
         if present[i]:
-            padded_robots[positions[i, 0] + radius, positions[i, 1] + radius] = 1
+            robots[(positions[i, 0] + radius) * pad_width + positions[i, 1] + radius] = 1
     n_moves = deltas.shape[0]
+    centre = radius * size + radius
     for j in range(rows.shape[0]):
         i = rows[j]
         r0 = positions[i, 0]  # the window's top-left corner in padded coordinates
         c0 = positions[i, 1]
-        window = out[j]
-        window[2] = 0.0
-        window[3] = 0.0
+        base = j * 4 * area
+        for t in range(2 * area):
+            flat[base + 2 * area + t] = 0.0
         if not present[i]:
-            window[0] = 0.0
-            window[1] = 0.0
+            for t in range(2 * area):
+                flat[base + t] = 0.0
             continue
-        for a in range(size):
-            for b in range(size):
-                window[0, a, b] = padded_obstacles[r0 + a, c0 + b]
-        for a in range(size):
-            for b in range(size):
-                window[1, a, b] = padded_robots[r0 + a, c0 + b]
-        window[1, radius, radius] = 0.0
+        if size == _DEFAULT_SIZE:  # a constant trip count: LLVM unrolls and vectorizes the copy
+            _copy_window(flat, base, obstacles, robots, r0 * pad_width + c0, pad_width, _DEFAULT_SIZE)
+        else:
+            _copy_window(flat, base, obstacles, robots, r0 * pad_width + c0, pad_width, size)
+        flat[base + area + centre] = 0.0
         dr = goals[i, 0] - r0
         dc = goals[i, 1] - c0
         reach = max(abs(dr), abs(dc))
         if reach > radius:
             scale = radius / reach
-            window[2, radius + int(np.rint(dr * scale)), radius + int(np.rint(dc * scale))] = 1.0
-        else:
-            window[2, radius + dr, radius + dc] = 1.0
+            dr = int(np.rint(dr * scale))
+            dc = int(np.rint(dc * scale))
+        flat[base + 2 * area + centre + dr * size + dc] = 1.0
         if reach == 0:
-            window[3, radius, radius] = 1.0
+            flat[base + 3 * area + centre] = 1.0
         elif radius >= 1:
             bits = first_moves[i, r0, c0]
             for k in range(n_moves):
                 if bits & (1 << k):
-                    window[3, radius + deltas[k, 0], radius + deltas[k, 1]] = 1.0
+                    flat[base + 3 * area + centre + deltas[k, 0] * size + deltas[k, 1]] = 1.0
     for i in range(n):
         if present[i]:
-            padded_robots[positions[i, 0] + radius, positions[i, 1] + radius] = 0
+            robots[(positions[i, 0] + radius) * pad_width + positions[i, 1] + radius] = 0
 
 
 class ObservationBuilder:
@@ -95,6 +118,7 @@ class ObservationBuilder:
         self._padded_robots = np.zeros_like(self._padded_obstacles)
         self._deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # moves without wait; bit k = row k
         self._first_moves = first_moves
+        self._recycled: RecycledArrays | None = None
 
     def build(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
               rows: np.ndarray | None = None) -> np.ndarray:
@@ -106,3 +130,19 @@ class ObservationBuilder:
             _gather(rows, positions, goals, present, self._padded_obstacles, self._padded_robots,
                     self._first_moves, self._deltas, self.radius, out)
         return out
+
+    def build_views(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
+                    rows: np.ndarray) -> list[np.ndarray]:
+        """The windows of robots ``rows`` as one (4, S, S) array each, for handing out per agent.
+
+        They are views of a buffer recycled from an earlier step when nothing outside the
+        environment still references it (``core.recycling``), so a step pays for neither a new
+        buffer nor a new view object per agent.
+        """
+        if self._recycled is None:
+            self._recycled = RecycledArrays(len(positions), self.shape, np.float32)
+        out, views = self._recycled.take()
+        if len(rows):
+            _gather(rows, positions, goals, present, self._padded_obstacles, self._padded_robots,
+                    self._first_moves, self._deltas, self.radius, out)
+        return views if len(rows) == len(views) else views[:len(rows)]

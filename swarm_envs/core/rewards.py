@@ -1,4 +1,5 @@
-"""The per-step reward terms of ``RewardConfig`` that every step pays, in one compiled pass.
+"""The per-step reward terms of ``RewardConfig`` that every step pays, in one compiled pass
+(run by ``core.step``, with the weights in the order ``core.step.reward_weights`` gives).
 
 The terms are added in a fixed order, starting from 0.0 (refused, arrival, leaving the goal,
 step cost), so a reward is bit-for-bit the same sum whatever computes it. ``progress`` and
@@ -8,7 +9,6 @@ step cost), so a reward is bit-for-bit the same sum whatever computes it. ``prog
 from __future__ import annotations
 
 import numba
-import numpy as np
 
 
 @numba.njit(cache=True, nogil=True)
@@ -20,12 +20,3 @@ def _base_rewards(refused, at_goal_before, at_goal_after, acted, r_refused, r_ar
         x += r_leave if at_goal_before[i] and not at_goal_after[i] else 0.0
         x += r_step if acted[i] and not at_goal_after[i] else 0.0
         out[i] = x
-
-
-def base_rewards(rewards, refused: np.ndarray, at_goal_before: np.ndarray, at_goal_after: np.ndarray,
-                 acted: np.ndarray) -> np.ndarray:
-    """(N,) float64: the refused, arrival, leave-goal and step terms of ``rewards`` (a RewardConfig)."""
-    out = np.empty(len(refused), dtype=np.float64)
-    _base_rewards(refused, at_goal_before, at_goal_after, acted, float(rewards.refused),
-                  float(rewards.arrival), float(rewards.leave_goal), float(rewards.step), out)
-    return out
