@@ -1,7 +1,9 @@
 """The swarm environment: a PettingZoo ParallelEnv over a grid world.
 
-All robots act at once; the joint move is resolved by ``core.dynamics``, observations are
-gathered by ``core.observations``, episode metrics kept by ``core.metrics``. Following
+All robots act at once; one compiled call per step (``core.step``) checks the actions,
+resolves the joint move (``core.dynamics``), keeps the episode metrics (``core.metrics``) and
+the base rewards (``core.rewards``); observations are gathered by ``core.observations`` into
+buffers that ``core.recycling`` reuses once nothing else holds them. Following
 PettingZoo's own environments, this module exposes ``parallel_env`` (the native form),
 ``env`` (the AEC form through PettingZoo's conversion, with the usual wrappers) and
 ``raw_env`` (the AEC form without wrappers).

@@ -85,6 +85,13 @@ class _Pool:
         slot.free_counts = slot.counts()
         return slot
 
+    def __getstate__(self) -> dict:
+        """A copy (``copy.deepcopy``, pickle) starts with no slots: copied views would be arrays of
+        their own, no longer views of the copied buffer."""
+        state = self.__dict__.copy()
+        state["_slots"] = []
+        return state
+
     def forget(self) -> None:
         """Reuse nothing made so far (for dicts whose entries the caller could not restore)."""
         self._slots.clear()

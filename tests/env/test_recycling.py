@@ -193,3 +193,24 @@ def test_without_reference_counts_every_step_makes_new_arrays(monkeypatch):
         kept.append(obs)
     assert len({id(o["robot_0"].base) for o in kept}) == 5
     assert env._obs_builder._recycled.recycled == 0 and env._info_dicts.recycled == 0
+
+
+def test_a_copied_environment_steps_like_the_original():
+    env = make_env()
+    rng = np.random.default_rng(7)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(random_actions(env, rng))
+    twin = copy.deepcopy(env)
+    for _ in range(6):
+        actions = random_actions(env, rng)
+        mine, theirs = env.step(actions), twin.step(actions)
+        for a in env.agents:
+            np.testing.assert_array_equal(mine[0][a], theirs[0][a])
+            m, t = dict(mine[4][a]), dict(theirs[4][a])
+            np.testing.assert_array_equal(m.pop("action_mask"), t.pop("action_mask"))
+            assert m == t
+        expected = fresh_observations(twin)
+        for a in twin.agents:
+            np.testing.assert_array_equal(theirs[0][a], expected[a])
+        del mine, theirs
