@@ -473,31 +473,42 @@ def distance_maps_fill(masks, dflat, costs, goals, out):
 # ``(r + 1) * (W + 2) + c + 1``), so a neighbour index is always inside the array and the
 # obstacle test is a value test on the neighbour's distance: no move masks and no branches
 # on the obstacle layout (random layouts make branches mispredict, which cost more than the
-# arithmetic). Indices are unsigned (numba wraps negative signed indices with extra code);
-# ``dflat`` holds the padded offsets as uint64, negative ones wrapped modulo 2**64.
+# arithmetic). Indices are unsigned (numba wraps negative signed indices with extra code).
+# The move order is fixed (N E S W, or N NE E SE S SW W NW), so the neighbours of ``u`` are
+# ``u +- 1`` and ``u +- (W + 2) (+- 1)``: constant displacements in the address, no table.
+#
+# Each goal takes two passes. The search computes only the distances: it is bound by
+# instruction count (a pop is ~80 instructions, all but the queue head branch-free), and
+# computing the bits inside it as well (as before) added ~25 instructions per pop and enough
+# register pressure to spill most of its state to the stack. The second pass derives the
+# bits from the final distances, row by row, which LLVM vectorizes, and writes them straight
+# into the goal's unpadded output row. Either way a move's bit is "d(neighbour) + w == d(here)"
+# on the final distances, so the bits are the same.
 BFS_UNSEEN = np.uint32(2**31)
 BFS_BLOCKED = np.uint32(2**31 + 1)
 DIJ_UNSEEN = np.int64(2**62)
 DIJ_BLOCKED = np.int64(-(2**63))
 _U1 = np.uint64(1)
+_Z64 = np.int64(0)
 
 
 @numba.njit(cache=True, nogil=True)
-def _bfs_bits(template, dflat, goal, dist, queue, bits):
-    """4-connected: breadth-first search from ``goal``; ``bits[v]`` bit k = move k from v is shortest.
+def _restore_rows(dist, template, start, count):
+    """``dist[start : start + count] = template[...]``. The bits passes call it for the padded row
+    above the output row they just finished (no later row reads it), then for the last two:
+    the next goal's search finds ``dist`` initialised without a pass of its own over it."""
+    for v in range(start, start + count):
+        dist[v] = template[v]
+
+
+@numba.njit(cache=True, nogil=True)
+def _bfs_dist(template, wp, goal, dist, queue):
+    """4-connected: breadth-first search from ``goal``, steps into ``dist`` (padded, ``wp`` = W + 2).
 
     ``template`` is the padded grid's start state (BFS_UNSEEN on free cells, BFS_BLOCKED on
-    blocked and border cells). A cell's bits are final when it is dequeued: every neighbour
-    one step closer to the goal was dequeued before it.
+    blocked and border cells, which never equal BFS_UNSEEN and so are never entered);
+    ``dist`` must hold it on entry (``_bfs_bits`` restores it after each goal).
     """
-    n = dist.shape[0]
-    for v in range(n):
-        dist[v] = template[v]
-        bits[v] = 0
-    d0 = dflat[0]
-    d1 = dflat[1]
-    d2 = dflat[2]
-    d3 = dflat[3]
     dist[goal] = 0
     queue[0] = goal
     h = np.uint64(0)
@@ -505,218 +516,236 @@ def _bfs_bits(template, dflat, goal, dist, queue, bits):
     while h < t:
         u = np.uint64(queue[h])
         h += _U1
-        du = dist[u]
-        nd = du + np.uint32(1)
-        prev = du - np.uint32(1)  # wraps to 2**32 - 1 at the goal: matches no cell
-        v = u + d0
-        dv = dist[v]
-        b = np.uint32(dv == prev)
-        r = dv == BFS_UNSEEN
-        dist[v] = nd if r else dv
+        nd = dist[u] + np.uint32(1)
+        un = u - wp
+        us = u + wp
+        x = dist[un]
+        r = x == BFS_UNSEEN
+        dist[un] = nd if r else x
+        queue[t] = un
+        t += np.uint64(r)
+        v = u + _U1
+        x = dist[v]
+        r = x == BFS_UNSEEN
+        dist[v] = nd if r else x
         queue[t] = v
         t += np.uint64(r)
-        v = u + d1
-        dv = dist[v]
-        b |= np.uint32(dv == prev) << np.uint32(1)
-        r = dv == BFS_UNSEEN
-        dist[v] = nd if r else dv
+        x = dist[us]
+        r = x == BFS_UNSEEN
+        dist[us] = nd if r else x
+        queue[t] = us
+        t += np.uint64(r)
+        v = u - _U1
+        x = dist[v]
+        r = x == BFS_UNSEEN
+        dist[v] = nd if r else x
         queue[t] = v
         t += np.uint64(r)
-        v = u + d2
-        dv = dist[v]
-        b |= np.uint32(dv == prev) << np.uint32(2)
-        r = dv == BFS_UNSEEN
-        dist[v] = nd if r else dv
-        queue[t] = v
-        t += np.uint64(r)
-        v = u + d3
-        dv = dist[v]
-        b |= np.uint32(dv == prev) << np.uint32(3)
-        r = dv == BFS_UNSEEN
-        dist[v] = nd if r else dv
-        queue[t] = v
-        t += np.uint64(r)
-        bits[u] = b
 
 
 @numba.njit(cache=True, nogil=True)
-def _dijkstra_bits(template, dflat, cut, s1, s2, goal, dist, q1n, q1k, q2n, q2k, bits):
+def _bfs_bits(dist, wp, template, out_row):
+    """4-connected bits from final BFS steps: bit k of a reached cell = ``d(neighbour k) == d - 1``.
+
+    Blocked and unreached cells get 0 (the goal too: nothing is at -1). A blocked neighbour
+    (BFS_BLOCKED) never matches a reached cell's d - 1; the ``d < BFS_UNSEEN`` test keeps a
+    blocked cell from matching its unreached neighbours (BFS_BLOCKED - 1 = BFS_UNSEEN).
+    Behind the sweep it resets ``dist`` to ``template`` (see ``_restore_rows``).
+    """
+    w = np.uint64(wp - np.uint64(2))
+    h = np.uint64(out_row.shape[0]) // w
+    for r in range(h):
+        o = np.uint64(r) * w
+        p0 = (np.uint64(r) + _U1) * wp + _U1
+        for c in range(w):
+            p = p0 + np.uint64(c)
+            du = dist[p]
+            prev = du - np.uint32(1)
+            b = np.uint8(dist[p - wp] == prev)
+            b |= np.uint8(dist[p + _U1] == prev) << np.uint8(1)
+            b |= np.uint8(dist[p + wp] == prev) << np.uint8(2)
+            b |= np.uint8(dist[p - _U1] == prev) << np.uint8(3)
+            out_row[o + np.uint64(c)] = b if du < BFS_UNSEEN else np.uint8(0)
+        _restore_rows(dist, template, np.uint64(r) * wp, wp)
+    _restore_rows(dist, template, h * wp, np.uint64(2) * wp)
+
+
+@numba.njit(inline="always")
+def _dijkstra_dist(template, wp, cut, s1, s2, goal, dist, queues):
     """8-connected: two-FIFO Dijkstra from ``goal`` with integer edge weights ``s1`` / ``s2``.
 
     The weights are ``2**k`` and an odd integer near ``sqrt(2) * 2**k``, chosen (see
     ``distance.int_weights``) so that every comparison of two path costs on this grid comes
     out as it does with weights 1 and sqrt(2): the same shortest paths, and a move is on
-    one exactly when ``d(neighbour) + w == d(here)`` in integers. ``template``: DIJ_UNSEEN on
-    free cells, DIJ_BLOCKED on blocked and border cells; ``cut`` = corner cutting allowed.
-    Move order is the action table's: N NE E SE S SW W NW. The two queues stay sorted as
-    in ``distance_fill``; a cell's bits are final when it is popped, since every neighbour
-    that starts a shortest path is closer to the goal and was popped before.
+    one exactly when ``d(neighbour) + w == d(here)`` in integers.
+
+    Layout: padded cell p is ``dist[p + 1]``; ``dist[0]`` stays DIJ_UNSEEN (it is no cell's
+    neighbour) and index 0 marks each queue's end. ``template`` is the start state
+    (DIJ_UNSEEN on free cells, DIJ_BLOCKED on blocked and border cells and DIJ_UNSEEN at 0),
+    which ``dist`` must hold on entry (``_dijkstra_bits`` restores it after each goal);
+    ``cut`` = corner cutting allowed, a compile-time constant (inlined into both branches of
+    ``first_moves_dijkstra``) so that the corner test costs nothing when it is off.
+    ``queues`` holds the straight-move queue at [0, V] and the diagonal one at [V + 1, 2V + 1].
+
+    As in ``distance_fill`` both queues stay sorted. The queues hold cells, not keys: an
+    entry's key is read as the cell's current distance. That is exact without a stale test:
+    a cell's latest entry has key = its distance, so the smaller current distance of the two
+    heads is at most every open cell's distance, and a head whose cell is already closed
+    (improved through the other queue and popped there) is just relaxed again, which changes
+    nothing (its neighbours were relaxed from the same final distance). The pop order, and so
+    which cells enter the queues, stays a Dijkstra order: each cell enters each queue at most
+    once. Blocked cells hold DIJ_BLOCKED (negative): they never relax, and ``x | y >= 0`` says
+    both orthogonal neighbours of a diagonal move are free.
     """
-    n = dist.shape[0]
-    for v in range(n):
-        dist[v] = template[v]
-        bits[v] = 0
-    d_n = dflat[0]
-    d_ne = dflat[1]
-    d_e = dflat[2]
-    d_se = dflat[3]
-    d_s = dflat[4]
-    d_sw = dflat[5]
-    d_w = dflat[6]
-    d_nw = dflat[7]
+    n = template.shape[0]
     dist[goal] = 0
-    q1n[0] = goal
-    q1k[0] = 0
-    q1k[1] = DIJ_UNSEEN  # sentinel key after each queue's tail
-    q2k[0] = DIJ_UNSEEN
+    o2 = np.uint64(n)
+    queues[0] = goal
+    queues[1] = 0
+    queues[o2] = 0
     h1 = np.uint64(0)
     t1 = np.uint64(1)
-    h2 = np.uint64(0)
-    t2 = np.uint64(0)
+    h2 = o2
+    t2 = o2
     while True:
-        k1 = q1k[h1]
-        k2 = q2k[h2]
+        u1 = np.uint64(queues[h1])
+        u2 = np.uint64(queues[h2])
+        k1 = dist[u1]
+        k2 = dist[u2]
         if k1 <= k2:
             if k1 == DIJ_UNSEEN:
-                break
-            u = np.uint64(q1n[h1])
+                break  # both queues at their end marker
+            u = u1
             du = k1
             h1 += _U1
         else:
-            u = np.uint64(q2n[h2])
+            u = u2
             du = k2
             h2 += _U1
-        if du != dist[u]:
-            continue  # stale: improved through the other queue
+        un = u - wp
+        us = u + wp
         ks = du + s1
-        kd = du + s2
-        ts = du - s1  # the distance a straight neighbour has if the move to it is shortest
-        td = du - s2
-        # straight moves; blocked cells hold DIJ_BLOCKED, which neither matches nor relaxes
-        v = u + d_n
-        x_n = dist[v]
-        b = np.uint32(x_n == ts)
+        x_n = dist[un]
         r = ks < x_n
-        dist[v] = ks if r else x_n
-        q1n[t1] = v
-        q1k[t1] = ks
+        dist[un] = ks if r else x_n
+        queues[t1] = un
         t1 += np.uint64(r)
-        v = u + d_e
+        v = u + _U1
         x_e = dist[v]
-        b |= np.uint32(x_e == ts) << np.uint32(2)
         r = ks < x_e
         dist[v] = ks if r else x_e
-        q1n[t1] = v
-        q1k[t1] = ks
+        queues[t1] = v
         t1 += np.uint64(r)
-        v = u + d_s
-        x_s = dist[v]
-        b |= np.uint32(x_s == ts) << np.uint32(4)
+        x_s = dist[us]
         r = ks < x_s
-        dist[v] = ks if r else x_s
-        q1n[t1] = v
-        q1k[t1] = ks
+        dist[us] = ks if r else x_s
+        queues[t1] = us
         t1 += np.uint64(r)
-        v = u + d_w
+        v = u - _U1
         x_w = dist[v]
-        b |= np.uint32(x_w == ts) << np.uint32(6)
         r = ks < x_w
         dist[v] = ks if r else x_w
-        q1n[t1] = v
-        q1k[t1] = ks
+        queues[t1] = v
         t1 += np.uint64(r)
-        # diagonal moves: without corner cutting both orthogonal neighbours must be free
-        f_n = cut | (x_n != DIJ_BLOCKED)
-        f_e = cut | (x_e != DIJ_BLOCKED)
-        f_s = cut | (x_s != DIJ_BLOCKED)
-        f_w = cut | (x_w != DIJ_BLOCKED)
-        v = u + d_ne
+        queues[t1] = 0
+        kd = du + s2
+        v = un + _U1
         x = dist[v]
-        m = f_n & f_e
-        b |= np.uint32(m & (x == td)) << np.uint32(1)
-        r = m & (kd < x)
+        r = (kd < x) if cut else (kd < x) & ((x_n | x_e) >= _Z64)
         dist[v] = kd if r else x
-        q2n[t2] = v
-        q2k[t2] = kd
+        queues[t2] = v
         t2 += np.uint64(r)
-        v = u + d_se
+        v = us + _U1
         x = dist[v]
-        m = f_s & f_e
-        b |= np.uint32(m & (x == td)) << np.uint32(3)
-        r = m & (kd < x)
+        r = (kd < x) if cut else (kd < x) & ((x_s | x_e) >= _Z64)
         dist[v] = kd if r else x
-        q2n[t2] = v
-        q2k[t2] = kd
+        queues[t2] = v
         t2 += np.uint64(r)
-        v = u + d_sw
+        v = us - _U1
         x = dist[v]
-        m = f_s & f_w
-        b |= np.uint32(m & (x == td)) << np.uint32(5)
-        r = m & (kd < x)
+        r = (kd < x) if cut else (kd < x) & ((x_s | x_w) >= _Z64)
         dist[v] = kd if r else x
-        q2n[t2] = v
-        q2k[t2] = kd
+        queues[t2] = v
         t2 += np.uint64(r)
-        v = u + d_nw
+        v = un - _U1
         x = dist[v]
-        m = f_n & f_w
-        b |= np.uint32(m & (x == td)) << np.uint32(7)
-        r = m & (kd < x)
+        r = (kd < x) if cut else (kd < x) & ((x_n | x_w) >= _Z64)
         dist[v] = kd if r else x
-        q2n[t2] = v
-        q2k[t2] = kd
+        queues[t2] = v
         t2 += np.uint64(r)
-        q1k[t1] = DIJ_UNSEEN
-        q2k[t2] = DIJ_UNSEEN
-        bits[u] = b
+        queues[t2] = 0
 
 
 @numba.njit(cache=True, nogil=True)
-def _unpad_row(bits, width, out_row):
-    """Copy the padded per-cell bits of one goal into its (H * W) output row.
+def _dijkstra_bits(dist, wp, s1, s2, allowed, template, out_row):
+    """8-connected bits from final distances (``_dijkstra_dist`` layout) into an unpadded row.
 
-    Unsigned indices let LLVM vectorize the copy: with signed ones (negative-index
-    wraparound checks) it was 20x slower, 60 us per 256 x 256 goal."""
-    wp = np.uint64(width + 2)
-    w = np.uint64(width)
-    h = np.uint64(out_row.shape[0] // width)
+    Bit k = ``d(neighbour k) + w_k == d``, masked by ``allowed`` (the grid's move masks packed
+    into bytes, which carry the corner rule). No other test is needed: a blocked neighbour
+    (DIJ_BLOCKED) matches no reached cell's d - w, and an unreached cell's neighbours are
+    unreached or blocked, none equal to DIJ_UNSEEN - w; blocked cells allow no move.
+    Behind the sweep it resets ``dist`` to ``template`` (see ``_restore_rows``).
+    """
+    w = np.uint64(wp - np.uint64(2))
+    h = np.uint64(out_row.shape[0]) // w
     for r in range(h):
         o = np.uint64(r) * w
-        p = (np.uint64(r) + _U1) * wp + _U1
+        p0 = (np.uint64(r) + _U1) * wp + np.uint64(2)
         for c in range(w):
-            out_row[o + np.uint64(c)] = bits[p + np.uint64(c)]
+            p = p0 + np.uint64(c)
+            du = dist[p]
+            ts = du - s1
+            td = du - s2
+            b = np.int64(dist[p - wp] == ts)
+            b |= np.int64(dist[p - wp + _U1] == td) << 1
+            b |= np.int64(dist[p + _U1] == ts) << 2
+            b |= np.int64(dist[p + wp + _U1] == td) << 3
+            b |= np.int64(dist[p + wp] == ts) << 4
+            b |= np.int64(dist[p + wp - _U1] == td) << 5
+            b |= np.int64(dist[p - _U1] == ts) << 6
+            b |= np.int64(dist[p - wp - _U1] == td) << 7
+            out_row[o + np.uint64(c)] = np.uint8(b) & allowed[o + np.uint64(c)]
+        _restore_rows(dist, template, np.uint64(r) * wp + _U1, wp)
+    _restore_rows(dist, template, h * wp + _U1, np.uint64(2) * wp)
 
 
 @numba.njit(cache=True, nogil=True)
-def first_moves_bfs(template, dflat, goals, starts, width, out, start_d):
+def first_moves_bfs(template, width, goals, starts, out, start_d):
     """4-connected: ``out[i]`` (flat H * W) = first-move bits of ``goals[i]``, ``start_d[i]`` =
-    steps from ``starts[i]`` (BFS_UNSEEN if unreachable). Releases the GIL, so callers run
-    slices of the goals on several threads (``distance.first_move_bits``)."""
+    steps from ``starts[i]`` (BFS_UNSEEN if unreachable); goals and starts as padded cells.
+    Releases the GIL, so callers run slices of the goals on several threads
+    (``distance.first_move_bits``)."""
     n = template.shape[0]
-    dist = np.empty(n, dtype=np.uint32)
+    wp = np.uint64(width + 2)
+    dist = template.copy()
     queue = np.empty(n + 1, dtype=np.uint32)
-    bits = np.empty(n, dtype=np.uint8)
     for i in range(goals.shape[0]):
-        _bfs_bits(template, dflat, np.uint64(goals[i]), dist, queue, bits)
+        _bfs_dist(template, wp, np.uint64(goals[i]), dist, queue)
         start_d[i] = dist[np.uint64(starts[i])]
-        _unpad_row(bits, width, out[i])
+        _bfs_bits(dist, wp, template, out[i])
+
+
+@numba.njit(inline="always")
+def _dijkstra_goals(template, wp, cut, s1, s2, allowed, goals, starts, out, start_d, dist, queues):
+    for i in range(goals.shape[0]):
+        _dijkstra_dist(template, wp, cut, s1, s2, np.uint64(goals[i]), dist, queues)
+        start_d[i] = dist[np.uint64(starts[i])]
+        _dijkstra_bits(dist, wp, s1, s2, allowed, template, out[i])
 
 
 @numba.njit(cache=True, nogil=True)
-def first_moves_dijkstra(template, dflat, cut, s1, s2, goals, starts, width, out, start_d):
-    """8-connected counterpart of ``first_moves_bfs``: ``start_d[i]`` = integer-weight distance
-    from ``starts[i]`` (DIJ_UNSEEN if unreachable)."""
+def first_moves_dijkstra(template, width, cut, s1, s2, allowed, goals, starts, out, start_d):
+    """8-connected counterpart of ``first_moves_bfs``: goals and starts as ``dist`` indices
+    (padded cell + 1, see ``_dijkstra_dist``), ``allowed`` = (H * W) packed move masks,
+    ``start_d[i]`` = integer-weight distance from ``starts[i]`` (DIJ_UNSEEN if unreachable)."""
     n = template.shape[0]
-    dist = np.empty(n, dtype=np.int64)
-    q1n = np.empty(n + 2, dtype=np.uint32)
-    q1k = np.empty(n + 2, dtype=np.int64)
-    q2n = np.empty(n + 2, dtype=np.uint32)
-    q2k = np.empty(n + 2, dtype=np.int64)
-    bits = np.empty(n, dtype=np.uint8)
-    for i in range(goals.shape[0]):
-        _dijkstra_bits(template, dflat, cut, s1, s2, np.uint64(goals[i]), dist, q1n, q1k, q2n, q2k, bits)
-        start_d[i] = dist[np.uint64(starts[i])]
-        _unpad_row(bits, width, out[i])
+    wp = np.uint64(width + 2)
+    dist = template.copy()
+    queues = np.empty(2 * n, dtype=np.uint32)
+    if cut:
+        _dijkstra_goals(template, wp, True, s1, s2, allowed, goals, starts, out, start_d, dist, queues)
+    else:
+        _dijkstra_goals(template, wp, False, s1, s2, allowed, goals, starts, out, start_d, dist, queues)
 
 
 @numba.njit(cache=True, nogil=True)

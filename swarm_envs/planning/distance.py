@@ -171,28 +171,44 @@ def first_move_bits(grid, goals, starts, threads: int | None = None) -> tuple[np
     padded = np.ones((h + 2, w + 2), dtype=bool)
     padded[1:-1, 1:-1] = grid.blocked
     padded = padded.ravel()
-    d = grid.deltas
-    dflat = (d[:, 0] * (w + 2) + d[:, 1]).astype(np.int64).view(np.uint64)
     gp = (g // w + 1) * (w + 2) + g % w + 1
     sp = (s // w + 1) * (w + 2) + s % w + 1
+    d = grid.deltas
     if grid.connectivity == 4:
+        if not np.array_equal(d, _DELTAS4):
+            raise ValueError(f"4-connected move order must be N E S W, got {d.tolist()}")
         template = np.where(padded, K.BFS_BLOCKED, K.BFS_UNSEEN).astype(np.uint32)
         steps = np.empty(n, dtype=np.uint32)
-        _in_threads(K.first_moves_bfs, (template, dflat), gp, sp, (w,), bits, steps, threads)
+        _in_threads(K.first_moves_bfs, (template, w), gp, sp, (), bits, steps, threads)
         start_d[:] = np.where(steps == K.BFS_UNSEEN, np.inf, steps.astype(np.float32))
     else:
         if not np.array_equal(d, _DELTAS8):
             raise ValueError(f"8-connected move order must be N NE E SE S SW W NW, got {d.tolist()}")
         s1, s2 = weights
-        template = np.where(padded, K.DIJ_BLOCKED, K.DIJ_UNSEEN).astype(np.int64)
+        # the kernel's layout: padded cell p at index p + 1, index 0 an end-of-queue sentinel
+        template = np.empty(len(padded) + 1, dtype=np.int64)
+        template[0] = K.DIJ_UNSEEN
+        template[1:] = np.where(padded, K.DIJ_BLOCKED, K.DIJ_UNSEEN)
+        allowed = _pack_masks(grid.move_masks())
         keys = np.empty(n, dtype=np.int64)
-        head = (template, dflat, bool(grid.corner_cutting), np.int64(s1), np.int64(s2))
-        _in_threads(K.first_moves_dijkstra, head, gp, sp, (w,), bits, keys, threads)
+        head = (template, w, bool(grid.corner_cutting), np.int64(s1), np.int64(s2), allowed)
+        _in_threads(K.first_moves_dijkstra, head, gp + 1, sp + 1, (), bits, keys, threads)
         start_d[:] = _exact_from_int(keys, s1, s2).astype(np.float32)
     return bits.reshape(n, h, w), start_d
 
 
+_DELTAS4 = np.array([[-1, 0], [0, 1], [1, 0], [0, -1]])
 _DELTAS8 = np.array([[-1, 0], [-1, 1], [0, 1], [1, 1], [1, 0], [1, -1], [0, -1], [-1, -1]])
+
+
+def _pack_masks(masks: np.ndarray) -> np.ndarray:
+    """``(H, W, 8)`` bool move masks -> ``(H * W,)`` uint8, bit k = move k (as ``np.packbits(...,
+    bitorder="little")``, which is 20x slower on 8-wide rows). A cell's 8 bools read as one
+    little-endian uint64 (byte k = mask k); the multiply moves byte k's bit to bit 56 + k; its
+    partial products are single bits at distinct positions (no carries), so the top byte is
+    the packed mask."""
+    x = np.ascontiguousarray(masks, dtype=bool).reshape(-1, 8).view(np.uint64).ravel()
+    return ((x * np.uint64(0x0102040810204080)) >> np.uint64(56)).astype(np.uint8)
 
 
 def _cells(cells, what: str) -> np.ndarray:
