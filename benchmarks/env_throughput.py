@@ -204,16 +204,24 @@ def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, reset
             step_s[w.label].append(r[clock] / r["steps"])
     for k in range(resets):
         for w in workers:
-            reset_fresh[w.label].append(w.ask(op="reset", fresh=True, k=k)[clock])
-            reset_same[w.label].append(w.ask(op="reset", fresh=False, k=k)[clock])
+            reset_fresh[w.label].append(w.ask(op="reset", fresh=True, k=k))
+            reset_same[w.label].append(w.ask(op="reset", fresh=False, k=k))
+
+    def median_ms(times: list[dict], which: str) -> float:
+        return 1e3 * statistics.median(t[which] for t in times) if times else float("nan")
+
     out = {}
     for w in workers:
         sec = statistics.median(step_s[w.label])
         out[w.label] = {
             "seconds_per_step": sec,
             "agent_steps_per_s": n / sec,
-            "reset_fresh_ms": 1e3 * statistics.median(reset_fresh[w.label]) if resets else float("nan"),
-            "reset_same_ms": 1e3 * statistics.median(reset_same[w.label]) if resets else float("nan"),
+            "reset_fresh_ms": median_ms(reset_fresh[w.label], clock),
+            "reset_same_ms": median_ms(reset_same[w.label], clock),
+            # our new-world reset runs goals on several threads: CPU time adds them up, wall time
+            # is what the caller waits; both are kept whatever the clock
+            "reset_fresh_cpu_ms": median_ms(reset_fresh[w.label], "cpu"),
+            "reset_fresh_wall_ms": median_ms(reset_fresh[w.label], "wall"),
             "peak_rss_mib": w.ask(op="rss")["peak_rss_mib"],
             "rss_after_imports_mib": w.setup["rss_after_imports_mib"],
             "steps_per_repeat": steps,
@@ -247,7 +255,8 @@ def _fmt_k(x: float) -> str:
 
 
 HEADER = ("| robots | grid | conn | ours agent-steps/s | POGEMA agent-steps/s | ratio | ours reset ms "
-          "(new world / cached) | POGEMA reset ms | reset ratio | ours peak RSS MiB | POGEMA peak RSS MiB |")
+          "(new world / cached) | POGEMA reset ms | reset ratio | reset ratio, wall time | ours peak RSS MiB "
+          "| POGEMA peak RSS MiB |")
 
 
 def print_row(row: dict, flush: bool = False) -> None:
@@ -261,13 +270,15 @@ def print_row(row: dict, flush: bool = False) -> None:
         if pg:
             ratio = f"{o['agent_steps_per_s'] / pg['agent_steps_per_s']:.1f}x"
             reset_ratio = f"{pg['reset_fresh_ms'] / o['reset_fresh_ms']:.2f}x"
+            wall_ratio = f"{pg['reset_fresh_wall_ms'] / o['reset_fresh_wall_ms']:.2f}x"
             pg_cols = (_fmt_k(pg["agent_steps_per_s"]), ratio, f"{pg['reset_fresh_ms']:.1f}", reset_ratio,
-                       f"{pg['peak_rss_mib']:.0f}")
+                       f"{pg['peak_rss_mib']:.0f}", wall_ratio)
         else:
-            pg_cols = ("-", "-", "-", "-", "-")
+            pg_cols = ("-", "-", "-", "-", "-", "-")
         print(f"| {row['n']} | {row['side']}x{row['side']} | {conn} | {_fmt_k(o['agent_steps_per_s'])} | "
               f"{pg_cols[0]} | {pg_cols[1]} | {o['reset_fresh_ms']:.1f} / {o['reset_same_ms']:.2f} | "
-              f"{pg_cols[2]} | {pg_cols[3]} | {o['peak_rss_mib']:.0f} | {pg_cols[4]} |", flush=flush)
+              f"{pg_cols[2]} | {pg_cols[3]} | {pg_cols[5]} | {o['peak_rss_mib']:.0f} | {pg_cols[4]} |",
+              flush=flush)
 
 
 def run_scaling(args) -> list[dict]:

@@ -355,7 +355,7 @@ class SwarmParallelEnv(ParallelEnv):
         # tuples was slower: its random reads miss the cache). A mask depends only on the cell
         # (walls, obstacles, corners), so each agent gets the read-only row of its cell's move
         # code (computed by the step kernel) rather than a new array per agent and step.
-        positions = list(zip(pos[:, 0].tolist(), pos[:, 1].tolist(), strict=True))
+        positions = list(zip(*pos.T.tolist(), strict=True))
         masks = list(map(self._tables.action_mask_views.__getitem__, codes.tolist()))
         columns = (positions, goal_cells, on_goal.tolist(), masks, refused.tolist())
         dicts = self._info_dicts.take()
