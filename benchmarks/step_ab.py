@@ -28,8 +28,11 @@ BASELINE_NAME = "swarm_envs_baseline"
 
 def export_baseline(revision: str, into: pathlib.Path) -> None:
     """``swarm_envs`` at ``revision`` as package ``swarm_envs_baseline`` under ``into``."""
-    archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision, "swarm_envs"], check=True,
-                             capture_output=True).stdout
+    done = subprocess.run(["git", "-C", str(ROOT), "archive", revision, "swarm_envs"], capture_output=True)
+    if done.returncode != 0:
+        message = done.stderr.decode(errors="replace").strip()
+        raise SystemExit(f"step_ab: --baseline {revision!r}: git archive failed: {message}")
+    archive = done.stdout
     subprocess.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
     package = into / BASELINE_NAME
     (into / "swarm_envs").rename(package)
