@@ -31,7 +31,8 @@ def export_baseline(revision: str, into: pathlib.Path) -> None:
     done = subprocess.run(["git", "-C", str(ROOT), "archive", revision, "swarm_envs"], capture_output=True)
     if done.returncode != 0:
         message = done.stderr.decode(errors="replace").strip()
-        raise SystemExit(f"step_ab: --baseline {revision!r}: git archive failed: {message}")
+        print(f"step_ab: --baseline {revision!r}: git archive failed: {message}", file=sys.stderr)
+        raise SystemExit(2)
     archive = done.stdout
     subprocess.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
     package = into / BASELINE_NAME
