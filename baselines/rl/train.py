@@ -60,32 +60,39 @@ def train(cfg: TrainConfig, out_dir: str | Path, progress: bool = True, verbose:
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import configure
 
+    from baselines.bench import StagedDir
     from baselines.rl.callbacks import ProgressBarCallback, SwarmMetricsCallback
     from baselines.rl.vec_env import SwarmVecEnv
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / CONFIG_FILE).write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
-    torch.set_num_threads(cfg.torch_threads)
-    vec = SwarmVecEnv(cfg.env, [(w.world, w.envs) for w in cfg.worlds], seed=cfg.seed)
-    model = build_model(cfg, vec, verbose=verbose)
-    model.set_logger(configure(str(out), ["csv"] + (["stdout"] if verbose else [])))
-    metrics = SwarmMetricsCallback()
-    callbacks = [metrics] + ([ProgressBarCallback(cfg.total_timesteps)] if progress else [])
-    start, cpu_start = time.perf_counter(), time.process_time()
-    model.learn(total_timesteps=cfg.total_timesteps, callback=CallbackList(callbacks))
-    seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
-    save_compact(model, out / MODEL_FILE)
-    vec.close()
-    write_curve(metrics.rows, out)
-    # CPU seconds stand in for wall time on an otherwise idle machine (training runs one thread).
-    summary = {"train_seconds": seconds, "train_cpu_seconds": cpu_seconds,
-               "timesteps": int(model.num_timesteps)}
-    if cfg.eval is not None:
-        from baselines.rl.evaluate import evaluate_model
+    # Everything lands in ``out`` only when the run finished: an interrupted or failed run leaves
+    # no half-written model, curve or summary there (the files are built in a hidden sibling).
+    with StagedDir(out) as stage:
+        run = stage.path
+        (run / CONFIG_FILE).write_text(yaml.safe_dump(cfg.to_dict(), sort_keys=False))
+        torch.set_num_threads(cfg.torch_threads)
+        vec = SwarmVecEnv(cfg.env, [(w.world, w.envs) for w in cfg.worlds], seed=cfg.seed)
+        model = build_model(cfg, vec, verbose=verbose)
+        model.set_logger(configure(str(run), ["csv"] + (["stdout"] if verbose else [])))
+        metrics = SwarmMetricsCallback()
+        callbacks = [metrics] + ([ProgressBarCallback(cfg.total_timesteps)] if progress else [])
+        start, cpu_start = time.perf_counter(), time.process_time()
+        try:
+            model.learn(total_timesteps=cfg.total_timesteps, callback=CallbackList(callbacks))
+        finally:
+            model.logger.close()
+            vec.close()
+        seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
+        save_compact(model, run / MODEL_FILE)
+        write_curve(metrics.rows, run)
+        # CPU seconds stand in for wall time on an otherwise idle machine (training runs one thread).
+        summary = {"train_seconds": seconds, "train_cpu_seconds": cpu_seconds,
+                   "timesteps": int(model.num_timesteps)}
+        if cfg.eval is not None:
+            from baselines.rl.evaluate import evaluate_model
 
-        summary.update(evaluate_model(out / MODEL_FILE, cfg))
-    (out / EVAL_FILE).write_text(json.dumps(summary, indent=2) + "\n")
+            summary.update(evaluate_model(run / MODEL_FILE, cfg))
+        (run / EVAL_FILE).write_text(json.dumps(summary, indent=2) + "\n")
     return out
 
 

@@ -152,3 +152,20 @@ def test_plain_ppo_models_load_and_act_unmasked(tmp_path):
     assert type(policy.model).__name__ == "PPO" and not policy.masked
     result = run_episode(new_env(), policy, seed=1)
     assert len(result.actions) >= 1
+
+
+def test_a_failed_training_run_leaves_no_partial_output(tmp_path, monkeypatch):
+    import baselines.rl.train as train_module
+
+    def broken_curve(rows, out):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(train_module, "write_curve", broken_curve)
+    cfg = TrainConfig.from_dict({**yaml.safe_load(SMOKE), "total_timesteps": 100, "eval": None})
+    out = tmp_path / "runs" / "smoke"
+    out.mkdir(parents=True)
+    (out / "earlier.txt").write_text("kept")
+    with pytest.raises(RuntimeError, match="disk full"):
+        train_module.train(cfg, out, progress=False)
+    assert sorted(p.name for p in out.iterdir()) == ["earlier.txt"]
+    assert sorted(p.name for p in out.parent.iterdir()) == ["smoke"]  # no staging directory left
