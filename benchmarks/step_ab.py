@@ -81,6 +81,8 @@ def main(argv: list[str] | None = None) -> int:
                 for key, env in envs.items():
                     t0 = time.process_time()
                     for a in actions:
+                        if not env.agents:  # small worlds can be solved by chance
+                            env.reset(seed=0)
                         env.step(a)
                     times[key].append((time.process_time() - t0) / steps)
             old, new = (statistics.median(times[k]) for k in ("baseline", "new"))

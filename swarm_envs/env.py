@@ -207,7 +207,8 @@ class SwarmParallelEnv(ParallelEnv):
             raise RuntimeError("the episode is over: call reset() before step()")
         cfg, rw = self.config, self.config.rewards
         live, rows = self.agents, self._live
-        acted = self._present.copy()
+        # robots on the grid this step; only "finish" mode changes the presence array afterwards
+        acted = self._present.copy() if cfg.on_goal == "finish" else self._present
         at_goal_before = self._at_goal_now
         previous = self._pos.copy() if rw.progress else None
         outcome = None
@@ -233,7 +234,8 @@ class SwarmParallelEnv(ParallelEnv):
             terminated = self._same_for_all(live, solved)
             if solved and rw.success:
                 reward += np.where(acted, rw.success, 0.0)
-            truncated = self._same_for_all(live, truncate and not solved)
+            cut = truncate and not solved
+            truncated = terminated.copy() if cut == solved else self._same_for_all(live, cut)
             keep = None if not (solved or truncate) else np.zeros(len(rows), dtype=bool)
             self._at_goal_now = at_goal_after
         else:

@@ -66,9 +66,10 @@ def advance(stepper: JointStepper, metrics: EpisodeMetrics, weights: np.ndarray,
     index of its action mask, read here while the positions are at hand.
 
     Returns ``(flags, reward, everyone_at_goal)``: ``flags`` is a new (4, N) bool block whose
-    rows are indexed by ``MOVED``, ``REFUSED``, ``ON_GOAL``, ``AT_GOAL`` (as
-    ``JointStepper.apply`` and ``EpisodeMetrics.record`` define them), ``reward`` the base
-    reward of every robot, ``everyone_at_goal`` whether every robot acted and stands on its goal.
+    rows are indexed by ``MOVED`` (the robot moved), ``REFUSED`` (it tried a move the
+    environment refused), ``ON_GOAL`` (its cell is its goal) and ``AT_GOAL`` (on its goal and on
+    the grid this step); ``reward`` the base reward of every robot; ``everyone_at_goal`` whether
+    every robot is at its goal in that sense.
     """
     n = len(positions)
     flags = np.empty((4, n), dtype=np.bool_)
