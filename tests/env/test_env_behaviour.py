@@ -226,3 +226,18 @@ def test_action_masks_are_read_only_and_cannot_be_corrupted_by_a_user():
             info["action_mask"][0] = 0
     _, infos = env.reset(seed=1)
     assert {a: info["action_mask"].tolist() for a, info in infos.items()} == before
+
+
+@pytest.mark.parametrize("on_goal", ["stay", "finish"])
+def test_solving_on_the_last_allowed_step_terminates_and_does_not_truncate(on_goal):
+    env = make("Aa.\nBb.", connectivity=4, max_steps=1, on_goal=on_goal)
+    env.reset(seed=0)
+    # both move E onto their goals
+    _, _, terminated, truncated, infos = env.step({"robot_0": 2, "robot_1": 2})
+    assert terminated == {"robot_0": True, "robot_1": True}
+    assert truncated == {"robot_0": False, "robot_1": False}
+    assert infos["robot_0"]["episode"]["success"] is True
+    env.reset(seed=0)
+    _, _, terminated, truncated, _ = env.step({"robot_0": 0, "robot_1": 0})  # both wait: out of time
+    assert terminated == {"robot_0": False, "robot_1": False}
+    assert truncated == {"robot_0": True, "robot_1": True}
