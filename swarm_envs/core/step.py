@@ -2,11 +2,11 @@
 
 Checking the actions and moving the robots (``core.dynamics``), the metrics (``core.metrics``)
 and the base rewards (``core.rewards``) each stay in their own module; this module only runs
-their kernels back to back inside one compiled function. For small
-swarms the step is dominated by fixed costs, not by robots: every call into numba pays about
-65 ns per array argument to check types, and every wrapper allocates its own outputs. One
-call with one output block instead of four calls saves several microseconds a step, which
-at 64 robots is a tenth of it.
+their kernels back to back inside one compiled function. For small swarms the step is
+dominated by fixed costs, not by robots: every call into numba pays about 65 ns per array
+argument to check types, and every wrapper allocates its own outputs. One call with one
+output block instead of four calls saves several microseconds a step, which at 64 robots is
+a tenth of it.
 """
 
 from __future__ import annotations
