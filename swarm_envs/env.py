@@ -360,6 +360,11 @@ class SwarmParallelEnv(ParallelEnv):
         positions = list(zip(*pos.T.tolist(), strict=True))
         masks = list(map(self._tables.action_mask_views.__getitem__, codes.tolist()))
         columns = (positions, goal_cells, on_goal.tolist(), masks, refused.tolist())
+        if len(agents) < INFO_RECYCLING_MIN_AGENTS:
+            return obs, {
+                a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
+                for a, p, g, ag, m, rf in zip(agents, *columns, strict=True)
+            }
         dicts = self._info_dicts.take()
         dicts = dicts if len(dicts) == len(agents) else dicts[:len(agents)]
         _fill_infos(dicts, *columns)
@@ -426,6 +431,12 @@ class SwarmParallelEnv(ParallelEnv):
 
 
 INFO_KEYS = ("position", "goal", "at_goal", "action_mask", "refused")
+# From this many live agents on, info dicts are recycled (core.recycling) instead of built new.
+# Measured in steps of the whole env: below ~500 agents new dicts are 6-17 % faster (the
+# allocator hands back the dicts and tuples freed a step ago, still in cache, and the recycled
+# path pays its reference-count and key checks); from ~1,000 on recycling is 5-30 % faster
+# (no garbage-collector churn through thousands of new dicts a step).
+INFO_RECYCLING_MIN_AGENTS = 768
 
 
 def _fill_infos(dicts: list[dict], positions, goals, at_goal, masks, refused) -> None:

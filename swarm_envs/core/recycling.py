@@ -16,9 +16,9 @@ touched; a new one is made instead, so a caller that stores every observation ge
 arrays every step, exactly as without the pool. The usual loop holds the previous step's
 observations while it computes the next step, so two buffers take turns.
 
-Info dicts are recycled the same way (``RecycledDicts``): a per-agent dict of five entries
-costs about 200 ns to build, updating the entries of one nobody holds about half of that, and
-long-lived dicts give the garbage collector nothing new to scan.
+Info dicts can be recycled the same way (``RecycledDicts``): long-lived dicts give the garbage
+collector nothing new to scan, which pays from about a thousand agents on; below that, new
+dicts are faster (the environment switches, see ``env.INFO_RECYCLING_MIN_AGENTS``).
 
 Where reference counts do not give that proof (another Python implementation, or a
 free-threaded build running without the GIL) the pool is switched off and every call makes

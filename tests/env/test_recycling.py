@@ -3,9 +3,12 @@
 Whatever a caller keeps from a step (the dicts, one array, a slice of it, a memoryview, a
 tensor on its memory, one info dict) must read the same after any number of later steps;
 and in the usual loop, which drops each step's results, the buffers must actually be reused.
+Every test runs twice: with info dicts recycled from the first agent on, and never (the env
+switches by the number of live agents, ``INFO_RECYCLING_MIN_AGENTS``).
 """
 
 import copy
+import importlib
 
 import numpy as np
 import pytest
@@ -14,7 +17,16 @@ import swarm_envs
 import swarm_envs.core.recycling as recycling
 from swarm_envs.worlds import random_world
 
+env_module = importlib.import_module("swarm_envs.env")  # the module: ``swarm_envs.env`` is also a function
+
 N_ROBOTS = 12
+
+
+@pytest.fixture(autouse=True, params=["recycled infos", "new infos"])
+def info_mode(request, monkeypatch):
+    threshold = 0 if request.param == "recycled infos" else 10**9
+    monkeypatch.setattr(env_module, "INFO_RECYCLING_MIN_AGENTS", threshold)
+    return request.param
 
 
 def make_env(**kw):
@@ -32,7 +44,7 @@ def fresh_observations(env):
     return {a: w.copy() for a, w in env._observations().items()}
 
 
-def test_the_usual_loop_reuses_two_buffers_and_gives_correct_observations():
+def test_the_usual_loop_reuses_two_buffers_and_gives_correct_observations(info_mode):
     env = make_env()
     rng = np.random.default_rng(0)
     env.reset(seed=0)
@@ -46,7 +58,10 @@ def test_the_usual_loop_reuses_two_buffers_and_gives_correct_observations():
     pool = env._obs_builder._recycled
     if recycling.RECYCLING:
         assert pool.made <= 3 and pool.recycled >= 45
-        assert env._info_dicts.made <= 3 and env._info_dicts.recycled >= 45
+        if info_mode == "recycled infos":
+            assert env._info_dicts.made <= 3 and env._info_dicts.recycled >= 45
+        else:
+            assert env._info_dicts.made == 0
 
 
 def _keep_whole_dict(obs, infos):
@@ -214,3 +229,26 @@ def test_a_copied_environment_steps_like_the_original():
         for a in twin.agents:
             np.testing.assert_array_equal(theirs[0][a], expected[a])
         del mine, theirs
+
+
+def test_both_info_paths_give_the_same_infos(monkeypatch):
+    def episode(threshold):
+        monkeypatch.setattr(env_module, "INFO_RECYCLING_MIN_AGENTS", threshold)
+        env = make_env(on_goal="finish", max_steps=40)
+        rng = np.random.default_rng(8)
+        _, infos = env.reset(seed=0)
+        seen = [{a: dict(d) for a, d in infos.items()}]
+        while env.agents:
+            _, _, _, _, infos = env.step(random_actions(env, rng))
+            seen.append({a: dict(d) for a, d in infos.items()})
+        return seen
+
+    recycled, new = episode(0), episode(10**9)
+    assert len(recycled) == len(new)
+    for a_step, b_step in zip(recycled, new, strict=True):
+        assert a_step.keys() == b_step.keys()
+        for agent in a_step:
+            a, b = dict(a_step[agent]), dict(b_step[agent])
+            assert list(a) == list(b)
+            np.testing.assert_array_equal(a.pop("action_mask"), b.pop("action_mask"))
+            assert a == b
