@@ -62,7 +62,7 @@ class WorldTables:
         first.setflags(write=False)
         start_d.setflags(write=False)
         move_masks = grid.move_masks()
-        codes = (move_masks.astype(np.int64) << np.arange(move_masks.shape[2])).sum(axis=2)
+        codes = grid.move_codes().astype(np.int64)
         rows = action_mask_rows(move_masks.shape[2])
         return cls(world, grid, move_masks, first, start_d, codes, rows, list(rows))
 

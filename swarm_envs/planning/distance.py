@@ -189,7 +189,7 @@ def first_move_bits(grid, goals, starts, threads: int | None = None) -> tuple[np
         template = np.empty(len(padded) + 1, dtype=np.int64)
         template[0] = K.DIJ_UNSEEN
         template[1:] = np.where(padded, K.DIJ_BLOCKED, K.DIJ_UNSEEN)
-        allowed = _pack_masks(grid.move_masks())
+        allowed = grid.move_codes().ravel()
         keys = np.empty(n, dtype=np.int64)
         head = (template, w, bool(grid.corner_cutting), np.int64(s1), np.int64(s2), allowed)
         _in_threads(K.first_moves_dijkstra, head, gp + 1, sp + 1, (), bits, keys, threads)
@@ -199,16 +199,6 @@ def first_move_bits(grid, goals, starts, threads: int | None = None) -> tuple[np
 
 _DELTAS4 = np.array([[-1, 0], [0, 1], [1, 0], [0, -1]])
 _DELTAS8 = np.array([[-1, 0], [-1, 1], [0, 1], [1, 1], [1, 0], [1, -1], [0, -1], [-1, -1]])
-
-
-def _pack_masks(masks: np.ndarray) -> np.ndarray:
-    """``(H, W, 8)`` bool move masks -> ``(H * W,)`` uint8, bit k = move k (as ``np.packbits(...,
-    bitorder="little")``, which is 20x slower on 8-wide rows). A cell's 8 bools read as one
-    little-endian uint64 (byte k = mask k); the multiply moves byte k's bit to bit 56 + k; its
-    partial products are single bits at distinct positions (no carries), so the top byte is
-    the packed mask."""
-    x = np.ascontiguousarray(masks, dtype=bool).reshape(-1, 8).view(np.uint64).ravel()
-    return ((x * np.uint64(0x0102040810204080)) >> np.uint64(56)).astype(np.uint8)
 
 
 def _cells(cells, what: str) -> np.ndarray:

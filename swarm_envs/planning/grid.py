@@ -26,6 +26,7 @@ class GridGraph:
     connectivity: int = 8
     corner_cutting: bool = False
     _masks: np.ndarray | None = field(default=None, init=False, repr=False)
+    _codes: np.ndarray | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         # A private read-only copy: freezing the caller's own array in place would surprise them,
@@ -119,6 +120,17 @@ class GridGraph:
         object.__setattr__(self, "_masks", masks)
         return masks
 
+    def move_codes(self) -> np.ndarray:
+        """``(H, W)`` uint8: ``move_masks()`` as one byte per cell, bit k = move k. Computed once.
+
+        The environment indexes action masks by it and the first-move search reads it.
+        """
+        if self._codes is None:
+            codes = pack_move_masks(self.move_masks()).reshape(self.blocked.shape)
+            codes.setflags(write=False)
+            object.__setattr__(self, "_codes", codes)
+        return self._codes
+
     def path_cost(self, path: np.ndarray) -> float:
         """Sum of edge weights along a path; raises ValueError if a step is not an edge of this graph."""
         path = np.asarray(path, dtype=np.int64).reshape(-1, 2)
@@ -133,3 +145,19 @@ class GridGraph:
                 raise ValueError(f"step {tuple(a)} -> {tuple(b)} is blocked or cuts a corner")
             total += actions.SQRT2 if (d[0] != 0 and d[1] != 0) else 1.0
         return total
+
+
+def pack_move_masks(masks: np.ndarray) -> np.ndarray:
+    """``(..., k)`` bool move masks, k <= 8 -> flat uint8, bit j = mask j (as ``np.packbits(...,
+    bitorder="little")``, which is 20x slower on 8-wide rows). A cell's masks, padded to 8,
+    read as one little-endian uint64 (byte j = mask j); the multiply moves byte j's bit to bit
+    56 + j; its partial products are single bits at distinct positions (no carries), so the
+    top byte is the packed mask."""
+    masks = np.asarray(masks, dtype=bool)
+    k = masks.shape[-1]
+    if k > 8:
+        raise ValueError(f"at most 8 moves fit a byte, got {k}")
+    rows = np.zeros((masks.size // k if k else 0, 8), dtype=bool)
+    rows[:, :k] = masks.reshape(-1, k)
+    x = rows.view(np.uint64).ravel()
+    return ((x * np.uint64(0x0102040810204080)) >> np.uint64(56)).astype(np.uint8)

@@ -16,6 +16,7 @@ import pytest
 
 from swarm_envs.planning import GridGraph
 from swarm_envs.planning import distance as D
+from swarm_envs.planning.grid import pack_move_masks
 from tests.env.test_reset_tables import reference_bits
 
 MODELS = [(4, False), (8, False), (8, True)]
@@ -44,7 +45,8 @@ def test_many_goals_per_call_equal_the_reference(conn, cut):
         assert np.array_equal(start_d, ref_d), (h, w)
 
 
-def test_pack_masks_equals_packbits_for_every_pattern():
-    patterns = np.array(list(itertools.product([False, True], repeat=8))).reshape(16, 16, 8)
-    expected = np.packbits(patterns.reshape(-1, 8), axis=1, bitorder="little").ravel()
-    assert np.array_equal(D._pack_masks(patterns), expected)
+@pytest.mark.parametrize("k", [4, 8])
+def test_pack_move_masks_equals_packbits_for_every_pattern(k):
+    patterns = np.array(list(itertools.product([False, True], repeat=k))).reshape(-1, 4, k)
+    expected = np.packbits(patterns.reshape(-1, k), axis=1, bitorder="little").ravel()
+    assert np.array_equal(pack_move_masks(patterns), expected)
