@@ -181,7 +181,6 @@ class SwarmParallelEnv(ParallelEnv):
         self._occ = np.full(world.shape, -1, dtype=np.int64)
         self._occ[self._pos[:, 0], self._pos[:, 1]] = np.arange(n)
         self._codes = tables.move_codes[self._pos[:, 0], self._pos[:, 1]]
-        self._all_rows = np.arange(n)
         self._t = 0
         self._refused = np.zeros(n, dtype=bool)
         self._metrics = EpisodeMetrics(n, float(self._tables.start_distances.sum()))
@@ -216,8 +215,8 @@ class SwarmParallelEnv(ParallelEnv):
         if values is not None:
             outcome = self._advance(self._live, values, acted, at_goal_before)
         if outcome is None:  # not the usual call, or a bad value: the per-agent path names the culprit
-            outcome = self._advance(self._all_rows, self._checked_joint_action(actions, acted), acted,
-                                    at_goal_before)
+            outcome = self._advance(np.arange(self.n_robots), self._checked_joint_action(actions, acted),
+                                    acted, at_goal_before)
         flags, reward, everyone_at_goal = outcome
         self._t += 1
         self._refused, self._on_goal, at_goal_after = flags[REFUSED], flags[ON_GOAL], flags[AT_GOAL]
@@ -341,8 +340,9 @@ class SwarmParallelEnv(ParallelEnv):
     def _observe(self, agents: list[str], rows: np.ndarray) -> tuple[dict, dict]:
         """Observations and infos of the listed agents (robot indices ``rows``).
 
-        One kernel call writes every window and action mask into two arrays; each agent gets
-        views of its rows, and its info dict is filled from whole-array ``tolist`` reads.
+        One kernel call writes every window into one buffer (``ObservationBuilder.build_views``);
+        each agent gets a view of its row, and its info dict is filled from whole-array
+        ``tolist`` reads.
         """
         windows = self._obs_builder.build_views(self._pos, self._world.goals, self._present, rows)
         obs = dict(zip(agents, windows, strict=True))

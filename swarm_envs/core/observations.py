@@ -126,9 +126,7 @@ class ObservationBuilder:
         if rows is None:
             rows = np.arange(len(positions))
         out = np.empty((len(rows),) + self.shape, dtype=np.float32)
-        if len(rows):
-            _gather(rows, positions, goals, present, self._padded_obstacles, self._padded_robots,
-                    self._first_moves, self._deltas, self.radius, out)
+        self._gather_into(out, positions, goals, present, rows)
         return out
 
     def build_views(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
@@ -142,7 +140,11 @@ class ObservationBuilder:
         if self._recycled is None:
             self._recycled = RecycledArrays(len(positions), self.shape, np.float32)
         out, views = self._recycled.take()
+        self._gather_into(out, positions, goals, present, rows)
+        return views if len(rows) == len(views) else views[:len(rows)]
+
+    def _gather_into(self, out: np.ndarray, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
+                     rows: np.ndarray) -> None:
         if len(rows):
             _gather(rows, positions, goals, present, self._padded_obstacles, self._padded_robots,
                     self._first_moves, self._deltas, self.radius, out)
-        return views if len(rows) == len(views) else views[:len(rows)]
