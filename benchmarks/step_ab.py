@@ -19,8 +19,10 @@ import subprocess
 import sys
 import tempfile
 import time
+import types
 
 import numpy as np
+from env_throughput import DENSITY, NO_LIMIT, OBS_RADIUS, _random_actions  # the same worlds and actions
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BASELINE_NAME = "swarm_envs_baseline"
@@ -42,9 +44,9 @@ def export_baseline(revision: str, into: pathlib.Path) -> None:
 
 
 def make_env(package, n: int, side: int, connectivity: int):
-    world = importlib.import_module(package.__name__ + ".worlds").random_world(side, side, n, 0.3, seed=0)
-    env = package.parallel_env(world=world, connectivity=connectivity, obs_radius=5, max_steps=10**9,
-                               on_goal="stay")
+    world = importlib.import_module(package.__name__ + ".worlds").random_world(side, side, n, DENSITY, seed=0)
+    env = package.parallel_env(world=world, connectivity=connectivity, obs_radius=OBS_RADIUS,
+                               max_steps=NO_LIMIT, on_goal="stay")
     env.reset(seed=0)
     return env
 
@@ -70,12 +72,13 @@ def main(argv: list[str] | None = None) -> int:
             n, side = (int(v) for v in item.split("x"))
             envs = {"baseline": make_env(baseline, n, side, args.connectivity),
                     "new": make_env(swarm_envs, n, side, args.connectivity)}
-            rng = np.random.default_rng(0)
-            n_actions = 5 if args.connectivity == 4 else 9
             steps = max(10, args.agent_steps // n)
-            agents = envs["new"].possible_agents
-            actions = [dict(zip(agents, row.tolist(), strict=True))
-                       for row in rng.integers(0, n_actions, size=(steps, n))]
+            drawer = types.SimpleNamespace(agents=envs["new"].possible_agents,
+                                           n_actions=5 if args.connectivity == 4 else 9)
+            actions = _random_actions(np.random.default_rng(0), drawer, steps)
+            for env in envs.values():  # compile outside the timed loop (the baseline's numba cache is new)
+                for a in actions[:3]:
+                    env.step(a)
             times = {k: [] for k in envs}
             for _ in range(args.repeats):
                 for key, env in envs.items():
