@@ -34,16 +34,56 @@ CHANNELS = ("obstacles", "robots", "goal", "shortest_path")
 _DEFAULT_SIZE = 11  # the window side at the default radius of 5 (EnvConfig.obs_radius)
 
 
-@numba.njit(cache=True, nogil=True, inline="always")  # inlined, so the constant size reaches LLVM
+_U = np.uint64  # unsigned offsets: numba adds no negative-index fix-up to them
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _copy_row11(dst, d, src, s):
+    """``dst[d : d + 11] = src[s : s + 11]`` for float32 arrays, every load before any store.
+
+    numba cannot tell LLVM that the window buffer and the padded grids never overlap, so an
+    element-by-element copy must store each value before it loads the next and stays scalar.
+    Loading the whole row first leaves nothing that could alias, and LLVM copies the row with
+    a few vector moves (the window copy 1.6x faster at 64 robots).
+    """
+    a0 = src[s]
+    a1 = src[s + _U(1)]
+    a2 = src[s + _U(2)]
+    a3 = src[s + _U(3)]
+    a4 = src[s + _U(4)]
+    a5 = src[s + _U(5)]
+    a6 = src[s + _U(6)]
+    a7 = src[s + _U(7)]
+    a8 = src[s + _U(8)]
+    a9 = src[s + _U(9)]
+    a10 = src[s + _U(10)]
+    dst[d] = a0
+    dst[d + _U(1)] = a1
+    dst[d + _U(2)] = a2
+    dst[d + _U(3)] = a3
+    dst[d + _U(4)] = a4
+    dst[d + _U(5)] = a5
+    dst[d + _U(6)] = a6
+    dst[d + _U(7)] = a7
+    dst[d + _U(8)] = a8
+    dst[d + _U(9)] = a9
+    dst[d + _U(10)] = a10
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
 def _copy_window(flat, dst, obstacles, robots, src, pad_width, size):
     """Channels 0 and 1 of one window: ``size`` rows of the padded grids from flat offset ``src``."""
-    area = size * size
+    area = _U(size * size)
     for _ in range(size):
-        for b in range(size):
-            flat[dst + b] = obstacles[src + b]
-            flat[dst + area + b] = robots[src + b]
+        if size == _DEFAULT_SIZE:
+            _copy_row11(flat, dst, obstacles, src)
+            _copy_row11(flat, dst + area, robots, src)
+        else:
+            for b in range(size):
+                flat[dst + _U(b)] = obstacles[src + _U(b)]
+                flat[dst + area + _U(b)] = robots[src + _U(b)]
         src += pad_width
-        dst += size
+        dst += _U(size)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -51,8 +91,9 @@ def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, fi
             out):
     """Fill ``out[j]`` with the window of robot ``rows[j]``.
 
-    ``padded_robots`` is an all-zero uint8 scratch of the padded grid's shape; it is marked
-    with the present robots here and cleared again before returning. Every array is addressed
+    ``padded_robots`` is an all-zero float32 scratch of the padded grid's shape; it is marked
+    with the present robots here and cleared again before returning. Both padded grids are
+    float32, so the window copy is a plain copy with no conversion. Every array is addressed
     through flat offsets: numba then drops the per-axis index arithmetic and negative-index
     checks of ``window[k, a, b]`` (1.3x faster than indexing a 3-d view, 2x faster than slice
     copies), and the default window size is a compile-time constant in the copy (another
@@ -67,7 +108,7 @@ def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, fi
     flat = out.reshape(out.size)
     for i in range(n):
         if present[i]:
-            robots[(positions[i, 0] + radius) * pad_width + positions[i, 1] + radius] = 1
+            robots[(positions[i, 0] + radius) * pad_width + positions[i, 1] + radius] = 1.0
     n_moves = deltas.shape[0]
     centre = radius * size + radius
     for j in range(rows.shape[0]):
@@ -81,10 +122,11 @@ def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, fi
             for t in range(2 * area):
                 flat[base + t] = 0.0
             continue
+        src = _U(r0 * pad_width + c0)
         if size == _DEFAULT_SIZE:  # a constant trip count: LLVM unrolls and vectorizes the copy
-            _copy_window(flat, base, obstacles, robots, r0 * pad_width + c0, pad_width, _DEFAULT_SIZE)
+            _copy_window(flat, _U(base), obstacles, robots, src, _U(pad_width), _DEFAULT_SIZE)
         else:
-            _copy_window(flat, base, obstacles, robots, r0 * pad_width + c0, pad_width, size)
+            _copy_window(flat, _U(base), obstacles, robots, src, _U(pad_width), size)
         flat[base + area + centre] = 0.0
         dr = goals[i, 0] - r0
         dc = goals[i, 1] - c0
@@ -103,7 +145,7 @@ def _gather(rows, positions, goals, present, padded_obstacles, padded_robots, fi
                     flat[base + 3 * area + centre + deltas[k, 0] * size + deltas[k, 1]] = 1.0
     for i in range(n):
         if present[i]:
-            robots[(positions[i, 0] + radius) * pad_width + positions[i, 1] + radius] = 0
+            robots[(positions[i, 0] + radius) * pad_width + positions[i, 1] + radius] = 0.0
 
 
 class ObservationBuilder:
@@ -114,7 +156,7 @@ class ObservationBuilder:
         self.radius = radius
         self.size = 2 * radius + 1
         self.shape = (len(CHANNELS), self.size, self.size)
-        self._padded_obstacles = np.pad(obstacles.astype(np.uint8), radius, constant_values=1)
+        self._padded_obstacles = np.pad(obstacles.astype(np.float32), radius, constant_values=1.0)
         self._padded_robots = np.zeros_like(self._padded_obstacles)
         self._deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # moves without wait; bit k = row k
         self._first_moves = first_moves
