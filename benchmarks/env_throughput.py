@@ -4,7 +4,9 @@ POGEMA pins old gymnasium/pettingzoo/numpy versions, so it lives in its own virt
 runs here as a subprocess (``--pogema-python``). Each side runs in a worker process of its
 own interpreter (this same file, ``--worker``), so both use the identical timing code and a
 worker's peak RSS belongs to one environment only. The orchestrator alternates repeats
-between the workers, so background load hits both sides alike; medians are reported.
+between the workers, each repeat about ``--repeat-seconds`` long on every side (steps per
+repeat are calibrated per worker), so drift of the machine's speed hits both sides alike;
+the ratio is the median of the per-repeat ratios of adjacent repeats.
 
 Timing rules: random actions are drawn before the timed loop; the episode limit is far
 beyond the timed steps, so no reset happens inside it; resets are timed on their own.
@@ -102,12 +104,16 @@ class PogemaRunner:
         return self.env.possible_agents
 
     def reset_fresh(self, k: int) -> float:
-        """POGEMA regenerates its grid on every reset, so every reset is a fresh one."""
+        """A reset onto another world: POGEMA generates its grid from the config's seed."""
+        self.env.pogema.grid_config.seed = self.config.seed + 1000 + k
         return _timed(self.env.reset)
 
-    reset_same = reset_fresh
+    def reset_same(self, k: int) -> float:
+        """A reset of the same world: POGEMA, seeded, generates that world again (it caches nothing)."""
+        return _timed(self.env.reset)
 
     def restore(self) -> None:
+        self.env.pogema.grid_config.seed = self.config.seed
         self.env.reset()
 
     def step(self, actions: dict) -> None:
@@ -136,6 +142,16 @@ def worker(kind: str) -> None:
             for a in _random_actions(rng, runner, 3):  # warm-up (numba dispatch, caches)
                 runner.step(a)
             out = {"setup_s": time.perf_counter() - t0, "rss_after_imports_mib": rss_before}
+        elif op == "calibrate":  # seconds per step, for sizing repeats of a given duration
+            steps, spent = 4, 0.0
+            while spent < cmd["seconds"] and steps < 1_000_000:
+                steps *= 2
+                actions = _random_actions(rng, runner, steps)
+                c0 = time.process_time() if cmd["clock"] == "cpu" else time.perf_counter()
+                for a in actions:
+                    runner.step(a)
+                spent = (time.process_time() if cmd["clock"] == "cpu" else time.perf_counter()) - c0
+            out = {"seconds_per_step": spent / steps}
         elif op == "steps":
             actions = _random_actions(rng, runner, cmd["steps"])
             t0, c0 = time.perf_counter(), time.process_time()
@@ -165,6 +181,10 @@ def _random_actions(rng, runner, steps: int) -> list[dict]:
 # ---------------------------------------------------------------------------------------
 # orchestrator side
 # ---------------------------------------------------------------------------------------
+class WorkerDied(RuntimeError):
+    pass
+
+
 class Worker:
     def __init__(self, label: str, python: str, kind: str, n: int, side: int, connectivity: int, seed: int):
         self.label = label
@@ -174,34 +194,50 @@ class Worker:
         self.setup = self.ask(op="setup", n=n, side=side, connectivity=connectivity, seed=seed)
 
     def ask(self, **cmd) -> dict:
-        self.proc.stdin.write(json.dumps(cmd) + "\n")
-        self.proc.stdin.flush()
-        line = self.proc.stdout.readline()
+        line = ""
+        if self.proc.poll() is None:
+            try:
+                self.proc.stdin.write(json.dumps(cmd) + "\n")
+                self.proc.stdin.flush()
+                line = self.proc.stdout.readline()
+            except BrokenPipeError:
+                pass
         if not line:
-            raise RuntimeError(f"worker {self.label} died (exit code {self.proc.wait()})")
+            code = self.proc.wait()
+            raise WorkerDied(f"worker {self.label} died (exit code {code}); its error is printed above")
         return json.loads(line)
 
     def close(self) -> None:
         if self.proc.poll() is None:
-            self.proc.stdin.write(json.dumps({"op": "quit"}) + "\n")
-            self.proc.stdin.flush()
+            try:
+                self.proc.stdin.write(json.dumps({"op": "quit"}) + "\n")
+                self.proc.stdin.flush()
+            except BrokenPipeError:
+                pass
             self.proc.wait()
 
 
-def steps_for(n: int, agent_steps: int) -> int:
-    return max(10, agent_steps // n)
+def measure(workers: list[Worker], n: int, repeats: int, repeat_seconds: float, resets: int,
+            clock: str) -> dict:
+    """Alternate repeats over the workers; medians per worker, on ``clock`` ("wall" or "cpu").
 
-
-def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, resets: int, clock: str) -> dict:
-    """Alternate repeats over the workers; medians per worker, on ``clock`` ("wall" or "cpu")."""
-    steps = steps_for(n, agent_steps)
+    Each worker's steps per repeat are sized so that a repeat lasts about ``repeat_seconds``
+    on every side: with equal agent-steps, POGEMA's repeats would last ten times ours and see
+    other phases of the machine's drift. The order of the workers flips every repeat, and
+    ``paired_ratios[label]`` holds, per repeat, POGEMA's seconds per agent-step over this
+    worker's, from repeats run back to back.
+    """
+    steps = {}
+    for w in workers:
+        per_step = w.ask(op="calibrate", seconds=min(repeat_seconds, 0.1), clock=clock)["seconds_per_step"]
+        steps[w.label] = max(10, round(repeat_seconds / max(per_step, 1e-9)))
     step_s = {w.label: [] for w in workers}
     reset_fresh = {w.label: [] for w in workers}
     reset_same = {w.label: [] for w in workers}
-    for _ in range(repeats):
-        for w in workers:
-            r = w.ask(op="steps", steps=steps)
-            step_s[w.label].append(r[clock] / r["steps"])
+    for r in range(repeats):
+        for w in (workers if r % 2 == 0 else workers[::-1]):
+            res = w.ask(op="steps", steps=steps[w.label])
+            step_s[w.label].append(res[clock] / res["steps"])
     for k in range(resets):
         for w in workers:
             reset_fresh[w.label].append(w.ask(op="reset", fresh=True, k=k))
@@ -210,12 +246,14 @@ def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, reset
     def median_ms(times: list[dict], which: str) -> float:
         return 1e3 * statistics.median(t[which] for t in times) if times else float("nan")
 
+    pogema = step_s.get("pogema-4")
     out = {}
     for w in workers:
         sec = statistics.median(step_s[w.label])
         out[w.label] = {
             "seconds_per_step": sec,
             "agent_steps_per_s": n / sec,
+            "seconds_per_step_repeats": step_s[w.label],
             "reset_fresh_ms": median_ms(reset_fresh[w.label], clock),
             "reset_same_ms": median_ms(reset_same[w.label], clock),
             # our new-world reset runs goals on several threads: CPU time adds them up, wall time
@@ -224,8 +262,10 @@ def measure(workers: list[Worker], n: int, repeats: int, agent_steps: int, reset
             "reset_fresh_wall_ms": median_ms(reset_fresh[w.label], "wall"),
             "peak_rss_mib": w.ask(op="rss")["peak_rss_mib"],
             "rss_after_imports_mib": w.setup["rss_after_imports_mib"],
-            "steps_per_repeat": steps,
+            "steps_per_repeat": steps[w.label],
         }
+        if pogema and w.label != "pogema-4":
+            out[w.label]["paired_ratios"] = [p / o for p, o in zip(pogema, step_s[w.label], strict=True)]
     return out
 
 
@@ -241,7 +281,7 @@ def run_table(args) -> list[dict]:
     for n, side in args.configs:
         workers = spawn(n, side, args.seed, args.pogema_python)
         try:
-            res = measure(workers, n, args.repeats, args.agent_steps, args.resets, args.clock)
+            res = measure(workers, n, args.repeats, args.repeat_seconds, args.resets, args.clock)
         finally:
             for w in workers:
                 w.close()
@@ -254,12 +294,14 @@ def _fmt_k(x: float) -> str:
     return f"{x / 1e3:,.0f}k" if x >= 1e4 else f"{x:,.0f}"
 
 
-HEADER = ("| robots | grid | conn | ours agent-steps/s | POGEMA agent-steps/s | ratio | ours reset ms "
-          "(new world / cached) | POGEMA reset ms | reset ratio | reset ratio, wall time | ours peak RSS MiB "
-          "| POGEMA peak RSS MiB |")
+HEADER = ("| robots | grid | conn | ours agent-steps/s | POGEMA agent-steps/s | ratio (min-max) | best/best "
+          "| ours reset ms, new / same world | POGEMA reset ms, new / same world "
+          "| new-world reset ratio, CPU / wall | same-world reset ratio "
+          "| ours peak RSS MiB | POGEMA peak RSS MiB |")
 
 
 def print_row(row: dict, flush: bool = False) -> None:
+    """One table row per connectivity of ours; ratios > 1 mean ours is faster."""
     res = row["results"]
     pg = res.get("pogema-4")
     for label in ("ours-4", "ours-8"):
@@ -267,18 +309,24 @@ def print_row(row: dict, flush: bool = False) -> None:
             continue
         o = res[label]
         conn = label.split("-")[1]
+        cells = [str(row["n"]), f"{row['side']}x{row['side']}", conn, _fmt_k(o["agent_steps_per_s"])]
         if pg:
-            ratio = f"{o['agent_steps_per_s'] / pg['agent_steps_per_s']:.1f}x"
-            reset_ratio = f"{pg['reset_fresh_ms'] / o['reset_fresh_ms']:.2f}x"
-            wall_ratio = f"{pg['reset_fresh_wall_ms'] / o['reset_fresh_wall_ms']:.2f}x"
-            pg_cols = (_fmt_k(pg["agent_steps_per_s"]), ratio, f"{pg['reset_fresh_ms']:.1f}", reset_ratio,
-                       f"{pg['peak_rss_mib']:.0f}", wall_ratio)
+            paired = o["paired_ratios"]
+            best = min(pg["seconds_per_step_repeats"]) / min(o["seconds_per_step_repeats"])
+            cells += [
+                _fmt_k(pg["agent_steps_per_s"]),
+                f"{statistics.median(paired):.1f}x ({min(paired):.1f}-{max(paired):.1f})",
+                f"{best:.1f}x",
+                f"{o['reset_fresh_ms']:.1f} / {o['reset_same_ms']:.2f}",
+                f"{pg['reset_fresh_ms']:.1f} / {pg['reset_same_ms']:.1f}",
+                f"{pg['reset_fresh_cpu_ms'] / o['reset_fresh_cpu_ms']:.2f}x / "
+                f"{pg['reset_fresh_wall_ms'] / o['reset_fresh_wall_ms']:.2f}x",
+                f"{pg['reset_same_ms'] / o['reset_same_ms']:.0f}x",
+            ]
         else:
-            pg_cols = ("-", "-", "-", "-", "-", "-")
-        print(f"| {row['n']} | {row['side']}x{row['side']} | {conn} | {_fmt_k(o['agent_steps_per_s'])} | "
-              f"{pg_cols[0]} | {pg_cols[1]} | {o['reset_fresh_ms']:.1f} / {o['reset_same_ms']:.2f} | "
-              f"{pg_cols[2]} | {pg_cols[3]} | {pg_cols[5]} | {o['peak_rss_mib']:.0f} | {pg_cols[4]} |",
-              flush=flush)
+            cells += ["-", "-", "-", f"{o['reset_fresh_ms']:.1f} / {o['reset_same_ms']:.2f}", "-", "-", "-"]
+        cells += [f"{o['peak_rss_mib']:.0f}", f"{pg['peak_rss_mib']:.0f}" if pg else "-"]
+        print("| " + " | ".join(cells) + " |", flush=flush)
 
 
 def run_scaling(args) -> list[dict]:
@@ -286,7 +334,7 @@ def run_scaling(args) -> list[dict]:
     for n in args.scaling:
         workers = spawn(n, SCALING_SIDE, args.seed, args.pogema_python, ours_conns=(4,))
         try:
-            res = measure(workers, n, max(1, args.repeats // 2), args.agent_steps // 2, 0, args.clock)
+            res = measure(workers, n, max(3, args.repeats // 2), args.repeat_seconds, 0, args.clock)
         finally:
             for w in workers:
                 w.close()
@@ -344,9 +392,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--worker", choices=sorted(RUNNERS), help=argparse.SUPPRESS)
     p.add_argument("--pogema-python", help="interpreter of a virtualenv with `pip install pogema`")
     p.add_argument("--configs", type=_parse_configs, default=TABLE_CONFIGS, help="e.g. 8x16,64x64")
-    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--repeats", type=int, default=11)
     p.add_argument("--resets", type=int, default=3)
-    p.add_argument("--agent-steps", type=int, default=100_000, help="agent-steps per timed repeat")
+    p.add_argument("--repeat-seconds", type=float, default=0.25,
+                   help="duration of one timed repeat on each side (steps are calibrated per worker)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--clock", choices=("cpu", "wall"), default="cpu",
                    help="process CPU time (default: steadier when other jobs share the cores) or wall time")
@@ -363,15 +412,20 @@ def main(argv: list[str] | None = None) -> int:
     if not args.pogema_python:
         print("no --pogema-python given: measuring swarm-envs only", file=sys.stderr)
 
-    print(f"density {DENSITY}, obs radius {OBS_RADIUS}, {args.repeats} repeats (median), "
-          f"~{args.agent_steps} agent-steps per repeat, random actions, {args.clock} time; "
+    print(f"density {DENSITY}, obs radius {OBS_RADIUS}, {args.repeats} repeats of ~{args.repeat_seconds} s "
+          f"per side (medians; ratio = median of per-repeat ratios), random actions, {args.clock} time; "
           "POGEMA on_target='nothing'")
     print(HEADER)
     print("|" + "---|" * (HEADER.count("|") - 1))
-    rows = run_table(args)
-    result = {"clock": args.clock, "density": DENSITY, "obs_radius": OBS_RADIUS, "table": rows}
-    if not args.no_scaling:
-        points = run_scaling(args)
+    try:
+        rows = run_table(args)
+        result = {"clock": args.clock, "density": DENSITY, "obs_radius": OBS_RADIUS,
+                  "repeat_seconds": args.repeat_seconds, "table": rows}
+        points = None if args.no_scaling else run_scaling(args)
+    except WorkerDied as e:
+        print(f"env_throughput: {e}", file=sys.stderr)
+        return 1
+    if points is not None:
         result["scaling"] = points
         plot_scaling(points, args.plot)
         print(f"wrote {args.plot}")
