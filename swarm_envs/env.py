@@ -90,7 +90,7 @@ class SwarmParallelEnv(ParallelEnv):
         self._np_random, _ = seeding.np_random(None)
         self._tables: WorldTables | None = None
         self._uniform: dict[bool, tuple[list, dict]] = {}  # {agent: value} dicts to copy, see _same_for_all
-        self._info_dicts = RecycledDicts(n, INFO_KEYS)
+        self._info_dicts = RecycledDicts(n, INFO_KEYS, names=self.possible_agents)
         self._renderer = None
         self._window = None
         self._trail: deque[np.ndarray] = deque(maxlen=max(config.trail_length, 1))
@@ -171,7 +171,7 @@ class SwarmParallelEnv(ParallelEnv):
         tables = self._cache.get(world, cfg.connectivity, cfg.corner_cutting)
         if tables is not self._tables:  # the same world again keeps its padded grids and scratch
             self._obs_builder = ObservationBuilder(world.obstacles, cfg.obs_radius, tables.grid.deltas,
-                                                   tables.first_moves)
+                                                   tables.first_moves, names=self.possible_agents)
             self._stepper = JointStepper(tables.move_masks, self._deltas)
         self._tables = tables
         self._goal_cells = [tuple(g) for g in world.goals.tolist()]
@@ -340,12 +340,11 @@ class SwarmParallelEnv(ParallelEnv):
     def _observe(self, agents: list[str], rows: np.ndarray) -> tuple[dict, dict]:
         """Observations and infos of the listed agents (robot indices ``rows``).
 
-        One kernel call writes every window into one buffer (``ObservationBuilder.build_views``);
+        One kernel call writes every window into one buffer (``ObservationBuilder.build_dict``);
         each agent gets a view of its row, and its info dict is filled from whole-array
         ``tolist`` reads.
         """
-        windows = self._obs_builder.build_views(self._pos, self._world.goals, self._present, rows)
-        obs = dict(zip(agents, windows, strict=True))
+        obs = self._obs_builder.build_dict(self._pos, self._world.goals, self._present, rows, agents)
         if len(rows) == self.n_robots:
             pos, codes, goal_cells = self._pos, self._codes, self._goal_cells
             on_goal, refused = self._on_goal, self._refused
@@ -365,13 +364,15 @@ class SwarmParallelEnv(ParallelEnv):
                 a: {"position": p, "goal": g, "at_goal": ag, "action_mask": m, "refused": rf}
                 for a, p, g, ag, m, rf in zip(agents, *columns, strict=True)
             }
-        dicts = self._info_dicts.take()
-        dicts = dicts if len(dicts) == len(agents) else dicts[:len(agents)]
+        dicts, by_name = self._info_dicts.take()
+        every = len(dicts) == len(agents)
+        dicts = dicts if every else dicts[:len(agents)]
         _fill_infos(dicts, *columns)
         if not self._info_dicts.intact(dicts):
-            dicts = self._info_dicts.take()[:len(agents)]
+            dicts, by_name = self._info_dicts.take()
+            dicts = dicts if every else dicts[:len(agents)]
             _fill_infos(dicts, *columns)
-        return obs, dict(zip(agents, dicts, strict=True))
+        return obs, by_name.copy() if every and by_name is not None else dict(zip(agents, dicts, strict=True))
 
     def _observations(self, agents: list[str] | None = None) -> dict[str, np.ndarray]:
         """Observation dict of ``agents`` (default: the live ones), without infos; for tools and tests."""

@@ -152,7 +152,7 @@ class ObservationBuilder:
     """Windows of one world: the padded obstacle grid is built once per reset."""
 
     def __init__(self, obstacles: np.ndarray, radius: int, deltas: np.ndarray,
-                 first_moves: np.ndarray) -> None:
+                 first_moves: np.ndarray, names: list[str] | None = None) -> None:
         self.radius = radius
         self.size = 2 * radius + 1
         self.shape = (len(CHANNELS), self.size, self.size)
@@ -160,6 +160,7 @@ class ObservationBuilder:
         self._padded_robots = np.zeros_like(self._padded_obstacles)
         self._deltas = np.ascontiguousarray(deltas, dtype=np.int64)  # moves without wait; bit k = row k
         self._first_moves = first_moves
+        self._names = names  # one per robot: the keys of ``build_dict`` when every robot is asked for
         self._recycled: RecycledArrays | None = None
 
     def build(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
@@ -171,19 +172,22 @@ class ObservationBuilder:
         self._gather_into(out, positions, goals, present, rows)
         return out
 
-    def build_views(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
-                    rows: np.ndarray) -> list[np.ndarray]:
-        """The windows of robots ``rows`` as one (4, S, S) array each, for handing out per agent.
+    def build_dict(self, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
+                   rows: np.ndarray, names: list[str]) -> dict[str, np.ndarray]:
+        """``{names[j]: window of robot rows[j]}``, one (4, S, S) array each, for handing out per agent.
 
-        They are views of a buffer recycled from an earlier step when nothing outside the
-        environment still references it (``core.recycling``), so a step pays for neither a new
-        buffer nor a new view object per agent.
+        The windows are views of a buffer recycled from an earlier step when nothing outside
+        the environment still references it (``core.recycling``), so a step pays for neither a
+        new buffer nor a new view object per agent. When every robot is asked for (``names``
+        are then the builder's own, in order), the dict is a copy of one kept with the buffer.
         """
         if self._recycled is None:
-            self._recycled = RecycledArrays(len(positions), self.shape, np.float32)
-        out, views = self._recycled.take()
+            self._recycled = RecycledArrays(len(positions), self.shape, np.float32, names=self._names)
+        out, views, by_name = self._recycled.take()
         self._gather_into(out, positions, goals, present, rows)
-        return views if len(rows) == len(views) else views[:len(rows)]
+        if len(rows) == len(views):
+            return by_name.copy() if by_name is not None else dict(zip(names, views, strict=True))
+        return dict(zip(names, views[:len(rows)], strict=True))
 
     def _gather_into(self, out: np.ndarray, positions: np.ndarray, goals: np.ndarray, present: np.ndarray,
                      rows: np.ndarray) -> None:

@@ -40,11 +40,14 @@ RECYCLING = (
 
 
 class _Slot:
-    __slots__ = ("buffer", "views", "free_counts")
+    __slots__ = ("buffer", "views", "by_name", "free_counts")
 
-    def __init__(self, buffer, views: list) -> None:
+    def __init__(self, buffer, views: list, names: list | None) -> None:
         self.buffer = buffer  # what the views share (None for dicts)
         self.views = views
+        # {name: view} over all views, never handed out itself: a caller gets a copy, which
+        # costs one memcpy of the hash table instead of an insertion per entry
+        self.by_name = None if names is None else dict(zip(names, views, strict=True))
         self.free_counts = None  # the counts of this slot while nothing outside holds it
 
     def counts(self) -> tuple[int, int]:
@@ -98,23 +101,31 @@ class _Pool:
 
 
 class RecycledArrays(_Pool):
-    """Per-agent views of ``(n, *shape)`` buffers, reused when provably unreferenced elsewhere."""
+    """Per-agent views of ``(n, *shape)`` buffers, reused when provably unreferenced elsewhere.
 
-    def __init__(self, n: int, shape: tuple[int, ...], dtype, slots: int = 2) -> None:
+    With ``names`` (one per row), each buffer also keeps a ``{name: view}`` dict of all its
+    rows; it holds the views for good, and the free reference counts include it.
+    """
+
+    def __init__(self, n: int, shape: tuple[int, ...], dtype, slots: int = 2,
+                 names: list[str] | None = None) -> None:
         super().__init__(slots)
-        self.n, self.shape, self.dtype = n, tuple(shape), np.dtype(dtype)
+        if names is not None and len(names) != n:
+            raise ValueError(f"{len(names)} names for {n} rows")
+        self.n, self.shape, self.dtype, self.names = n, tuple(shape), np.dtype(dtype), names
 
     def _new(self) -> _Slot:
         buffer = np.empty((self.n,) + self.shape, dtype=self.dtype)
-        return _Slot(buffer, list(buffer))
+        return _Slot(buffer, list(buffer), self.names)
 
-    def take(self) -> tuple[np.ndarray, list[np.ndarray]]:
-        """A ``(n, *shape)`` buffer nobody else references, and its per-row views (same order).
+    def take(self) -> tuple[np.ndarray, list[np.ndarray], dict | None]:
+        """A ``(n, *shape)`` buffer nobody else references, its per-row views (same order) and its
+        ``{name: view}`` dict (None without ``names``; copy it before handing it out).
 
         The caller overwrites the rows it hands out; their previous contents are garbage.
         """
         slot = self._take()
-        return slot.buffer, slot.views
+        return slot.buffer, slot.views, slot.by_name
 
 
 class RecycledDicts(_Pool):
@@ -127,18 +138,22 @@ class RecycledDicts(_Pool):
     keys, in the order a new one has them.
     """
 
-    def __init__(self, n: int, keys: tuple[str, ...], slots: int = 2) -> None:
+    def __init__(self, n: int, keys: tuple[str, ...], slots: int = 2, names: list[str] | None = None) -> None:
         super().__init__(slots)
-        self.n, self.keys = n, tuple(keys)
+        if names is not None and len(names) != n:
+            raise ValueError(f"{len(names)} names for {n} dicts")
+        self.n, self.keys, self.names = n, tuple(keys), names
 
     def _new(self) -> _Slot:
-        return _Slot(None, [dict.fromkeys(self.keys) for _ in range(self.n)])
+        return _Slot(None, [dict.fromkeys(self.keys) for _ in range(self.n)], self.names)
 
     def _reusable(self, slot: _Slot) -> bool:
         return min(map(len, slot.views), default=len(self.keys)) == len(self.keys)
 
-    def take(self) -> list[dict]:
-        return self._take().views
+    def take(self) -> tuple[list[dict], dict | None]:
+        """The dicts, and their ``{name: dict}`` mapping as ``RecycledArrays.take`` gives it."""
+        slot = self._take()
+        return slot.views, slot.by_name
 
     def intact(self, dicts: list[dict]) -> bool:
         """Whether ``dicts`` (all keys just set) have exactly the keys; if not, the pool starts over."""

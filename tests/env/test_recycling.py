@@ -160,6 +160,50 @@ def test_an_info_dict_changed_and_dropped_does_not_come_back_changed():
             del infos
 
 
+def test_outer_dicts_changed_and_dropped_do_not_come_back_changed():
+    """The obs dict (and, recycling infos, the infos dict) of a step is a copy of one kept with
+    its buffer: whatever a caller does to its copy, later steps hand out every agent with
+    its own, correct entry."""
+    env = make_env()
+    rng = np.random.default_rng(8)
+    env.reset(seed=0)
+    for edit in ("delete", "replace", "add", "clear"):
+        obs, _, _, _, infos = env.step(random_actions(env, rng))
+        for d in (obs, infos):
+            if edit == "delete":
+                del d["robot_2"]
+            elif edit == "replace":
+                d["robot_2"] = d["robot_3"]
+            elif edit == "add":
+                d["robot_99"] = None
+            else:
+                d.clear()
+        del obs, infos
+        for _ in range(4):
+            obs, _, _, _, infos = env.step(random_actions(env, rng))
+            assert list(obs) == list(infos) == env.possible_agents, edit
+            expected = fresh_observations(env)
+            for a in obs:
+                np.testing.assert_array_equal(obs[a], expected[a])
+                row = env.agent_name_mapping[a]
+                assert infos[a]["position"] == tuple(int(v) for v in env.positions[row]), (edit, a)
+            assert len({id(v) for v in obs.values()}) == len(obs), edit
+            assert len({id(v) for v in infos.values()}) == len(infos), edit
+            del obs, infos
+
+
+def test_each_step_gets_a_dict_of_its_own():
+    env = make_env()
+    rng = np.random.default_rng(9)
+    obs0, infos0 = env.reset(seed=0)
+    seen = [(obs0, infos0)]
+    for _ in range(4):
+        obs, _, _, _, infos = env.step(random_actions(env, rng))
+        for old_obs, old_infos in seen:
+            assert obs is not old_obs and infos is not old_infos
+        seen.append((obs, infos))
+
+
 def test_the_final_steps_episode_entry_does_not_leak_into_the_next_episode():
     env = make_env(max_steps=3)
     rng = np.random.default_rng(5)
