@@ -104,7 +104,8 @@ class RecycledArrays(_Pool):
     """Per-agent views of ``(n, *shape)`` buffers, reused when provably unreferenced elsewhere.
 
     With ``names`` (one per row), each buffer also keeps a ``{name: view}`` dict of all its
-    rows; it holds the views for good, and the free reference counts include it.
+    rows; it holds the views for good, and the free reference counts include it. Without
+    reference counts (``RECYCLING`` off) no slot is kept, so there is no such dict either.
     """
 
     def __init__(self, n: int, shape: tuple[int, ...], dtype, slots: int = 2,
@@ -116,7 +117,7 @@ class RecycledArrays(_Pool):
 
     def _new(self) -> _Slot:
         buffer = np.empty((self.n,) + self.shape, dtype=self.dtype)
-        return _Slot(buffer, list(buffer), self.names)
+        return _Slot(buffer, list(buffer), self.names if RECYCLING else None)
 
     def take(self) -> tuple[np.ndarray, list[np.ndarray], dict | None]:
         """A ``(n, *shape)`` buffer nobody else references, its per-row views (same order) and its
@@ -145,7 +146,8 @@ class RecycledDicts(_Pool):
         self.n, self.keys, self.names = n, tuple(keys), names
 
     def _new(self) -> _Slot:
-        return _Slot(None, [dict.fromkeys(self.keys) for _ in range(self.n)], self.names)
+        dicts = [dict.fromkeys(self.keys) for _ in range(self.n)]
+        return _Slot(None, dicts, self.names if RECYCLING else None)
 
     def _reusable(self, slot: _Slot) -> bool:
         return min(map(len, slot.views), default=len(self.keys)) == len(self.keys)
