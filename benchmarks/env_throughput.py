@@ -404,6 +404,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--plot", default="benchmarks/results/env_scaling.png")
     p.add_argument("--json", default="benchmarks/results/env_throughput.json")
     args = p.parse_args(argv)
+    if args.repeats < 1 or args.resets < 0 or not args.repeat_seconds > 0:
+        p.error("--repeats must be >= 1, --resets >= 0 and --repeat-seconds > 0")
     if args.worker:
         worker(args.worker)
         return 0
