@@ -277,11 +277,12 @@ def _worlds(doc: _Doc, value: Any, path: tuple = ("worlds",)) -> tuple[WorldEntr
     return tuple(entries)
 
 
-def _options(doc: _Doc, value: Any, path: tuple) -> dict[str, Any]:
+def _options(doc: _Doc, value: Any, path: tuple, kind: str = "policy") -> dict[str, Any]:
+    """The ``options`` mapping of a policy (or, for ``search_experiment``, a planner)."""
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise doc.error(path, f"must be a mapping of policy options, got {type(value).__name__}")
+        raise doc.error(path, f"must be a mapping of {kind} options, got {type(value).__name__}")
     for key in value:
         if not isinstance(key, str):
             raise doc.error(path, f"option names must be strings, got {key!r}")

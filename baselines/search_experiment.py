@@ -74,6 +74,7 @@ from baselines.experiment import (
     _Doc,
     _env,
     _int,
+    _options,
     _read,
     _seeds,
     _str,
@@ -154,17 +155,6 @@ def _probe(doc: _Doc, planner: str, options: dict, path: tuple) -> None:
         raise doc.error(path, str(exc)) from None
 
 
-def _options(doc: _Doc, value: Any, path: tuple) -> dict[str, Any]:
-    if value is None:
-        return {}
-    if not isinstance(value, Mapping):
-        raise doc.error(path, f"must be a mapping of planner options, got {type(value).__name__}")
-    for key in value:
-        if not isinstance(key, str):
-            raise doc.error(path, f"option names must be strings, got {key!r}")
-    return dict(value)
-
-
 def _planners(doc: _Doc, value: Any, path: tuple) -> tuple[PlannerEntry, ...]:
     from swarm_envs.planning import PLANNERS
 
@@ -185,7 +175,7 @@ def _planners(doc: _Doc, value: Any, path: tuple) -> tuple[PlannerEntry, ...]:
         if name in names:
             raise doc.error(where + ("name",), f"planner name {name!r} is used twice")
         names.add(name)
-        options = _options(doc, item.get("options"), where + ("options",))
+        options = _options(doc, item.get("options"), where + ("options",), "planner")
         _probe(doc, kind, options, where + ("options",))
         entries.append(PlannerEntry(name, kind, options))
     return tuple(entries)
@@ -224,7 +214,7 @@ def _weights(doc: _Doc, value: Any, worlds: Sequence[str]) -> tuple[tuple[float,
         if name not in worlds:
             raise doc.error(path + ("worlds", i), f"{name!r} is not a world name of 'worlds' "
                             f"({', '.join(map(repr, worlds))})")
-    options = _options(doc, value.get("options"), path + ("options",))
+    options = _options(doc, value.get("options"), path + ("options",), "planner")
     if "a" in options:
         raise doc.error(path + ("options", "a"), "not allowed: 'a' is swept by 'search.weights.a'")
     _probe(doc, "astar", {**options, "a": 0.5}, path + ("options",))
