@@ -501,6 +501,17 @@ def _restore_rows(dist, template, start, count):
         dist[v] = template[v]
 
 
+@numba.njit(inline="always")
+def _visit(dist, queue, tail, v, steps):
+    """One step of ``_bfs_dist``, without a branch: an unseen ``v`` gets ``steps``; ``v`` is written
+    at the queue's ``tail``, which only advances when it was unseen. Returns the new tail."""
+    x = dist[v]
+    r = x == BFS_UNSEEN
+    dist[v] = steps if r else x
+    queue[tail] = v
+    return tail + np.uint64(r)
+
+
 @numba.njit(cache=True, nogil=True)
 def _bfs_dist(template, wp, goal, dist, queue):
     """4-connected: breadth-first search from ``goal``, steps into ``dist`` (padded, ``wp`` = W + 2).
@@ -517,30 +528,10 @@ def _bfs_dist(template, wp, goal, dist, queue):
         u = np.uint64(queue[h])
         h += _U1
         nd = dist[u] + np.uint32(1)
-        un = u - wp
-        us = u + wp
-        x = dist[un]
-        r = x == BFS_UNSEEN
-        dist[un] = nd if r else x
-        queue[t] = un
-        t += np.uint64(r)
-        v = u + _U1
-        x = dist[v]
-        r = x == BFS_UNSEEN
-        dist[v] = nd if r else x
-        queue[t] = v
-        t += np.uint64(r)
-        x = dist[us]
-        r = x == BFS_UNSEEN
-        dist[us] = nd if r else x
-        queue[t] = us
-        t += np.uint64(r)
-        v = u - _U1
-        x = dist[v]
-        r = x == BFS_UNSEEN
-        dist[v] = nd if r else x
-        queue[t] = v
-        t += np.uint64(r)
+        t = _visit(dist, queue, t, u - wp, nd)
+        t = _visit(dist, queue, t, u + _U1, nd)
+        t = _visit(dist, queue, t, u + wp, nd)
+        t = _visit(dist, queue, t, u - _U1, nd)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -568,6 +559,18 @@ def _bfs_bits(dist, wp, template, out_row):
             out_row[o + np.uint64(c)] = b if du < BFS_UNSEEN else np.uint8(0)
         _restore_rows(dist, template, np.uint64(r) * wp, wp)
     _restore_rows(dist, template, h * wp, np.uint64(2) * wp)
+
+
+@numba.njit(inline="always")
+def _relax(dist, queues, tail, v, key, allowed):
+    """One relaxation of ``_dijkstra_dist``, without a branch: ``dist[v]`` becomes ``key`` if that is
+    smaller and the move is ``allowed``; ``v`` is written at the queue's ``tail``, which only
+    advances when it improved. Returns the new tail and ``v``'s distance before."""
+    x = dist[v]
+    r = (key < x) & allowed
+    dist[v] = key if r else x
+    queues[tail] = v
+    return tail + np.uint64(r), x
 
 
 @numba.njit(inline="always")
@@ -625,54 +628,16 @@ def _dijkstra_dist(template, wp, cut, s1, s2, goal, dist, queues):
         un = u - wp
         us = u + wp
         ks = du + s1
-        x_n = dist[un]
-        r = ks < x_n
-        dist[un] = ks if r else x_n
-        queues[t1] = un
-        t1 += np.uint64(r)
-        v = u + _U1
-        x_e = dist[v]
-        r = ks < x_e
-        dist[v] = ks if r else x_e
-        queues[t1] = v
-        t1 += np.uint64(r)
-        x_s = dist[us]
-        r = ks < x_s
-        dist[us] = ks if r else x_s
-        queues[t1] = us
-        t1 += np.uint64(r)
-        v = u - _U1
-        x_w = dist[v]
-        r = ks < x_w
-        dist[v] = ks if r else x_w
-        queues[t1] = v
-        t1 += np.uint64(r)
+        t1, x_n = _relax(dist, queues, t1, un, ks, True)
+        t1, x_e = _relax(dist, queues, t1, u + _U1, ks, True)
+        t1, x_s = _relax(dist, queues, t1, us, ks, True)
+        t1, x_w = _relax(dist, queues, t1, u - _U1, ks, True)
         queues[t1] = 0
-        kd = du + s2
-        v = un + _U1
-        x = dist[v]
-        r = (kd < x) if cut else (kd < x) & ((x_n | x_e) >= _Z64)
-        dist[v] = kd if r else x
-        queues[t2] = v
-        t2 += np.uint64(r)
-        v = us + _U1
-        x = dist[v]
-        r = (kd < x) if cut else (kd < x) & ((x_s | x_e) >= _Z64)
-        dist[v] = kd if r else x
-        queues[t2] = v
-        t2 += np.uint64(r)
-        v = us - _U1
-        x = dist[v]
-        r = (kd < x) if cut else (kd < x) & ((x_s | x_w) >= _Z64)
-        dist[v] = kd if r else x
-        queues[t2] = v
-        t2 += np.uint64(r)
-        v = un - _U1
-        x = dist[v]
-        r = (kd < x) if cut else (kd < x) & ((x_n | x_w) >= _Z64)
-        dist[v] = kd if r else x
-        queues[t2] = v
-        t2 += np.uint64(r)
+        kd = du + s2  # a diagonal move without corner cutting needs both orthogonal neighbours free
+        t2, _ = _relax(dist, queues, t2, un + _U1, kd, True if cut else (x_n | x_e) >= _Z64)
+        t2, _ = _relax(dist, queues, t2, us + _U1, kd, True if cut else (x_s | x_e) >= _Z64)
+        t2, _ = _relax(dist, queues, t2, us - _U1, kd, True if cut else (x_s | x_w) >= _Z64)
+        t2, _ = _relax(dist, queues, t2, un - _U1, kd, True if cut else (x_n | x_w) >= _Z64)
         queues[t2] = 0
 
 
