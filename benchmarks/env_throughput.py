@@ -146,18 +146,10 @@ def worker(kind: str) -> None:
             steps, spent = 4, 0.0
             while spent < cmd["seconds"] and steps < 1_000_000:
                 steps *= 2
-                actions = _random_actions(rng, runner, steps)
-                c0 = time.process_time() if cmd["clock"] == "cpu" else time.perf_counter()
-                for a in actions:
-                    runner.step(a)
-                spent = (time.process_time() if cmd["clock"] == "cpu" else time.perf_counter()) - c0
+                spent = _time_steps(runner, rng, steps)[cmd["clock"]]
             out = {"seconds_per_step": spent / steps}
         elif op == "steps":
-            actions = _random_actions(rng, runner, cmd["steps"])
-            t0, c0 = time.perf_counter(), time.process_time()
-            for a in actions:
-                runner.step(a)
-            out = {"wall": time.perf_counter() - t0, "cpu": time.process_time() - c0, "steps": cmd["steps"]}
+            out = _time_steps(runner, rng, cmd["steps"])
         elif op == "reset":
             fn = runner.reset_fresh if cmd["fresh"] else runner.reset_same
             out = fn(cmd["k"])
@@ -170,6 +162,15 @@ def worker(kind: str) -> None:
             raise SystemExit(f"worker: unknown op {op!r}")
         sys.stdout.write(json.dumps(out) + "\n")
         sys.stdout.flush()
+
+
+def _time_steps(runner, rng, steps: int) -> dict:
+    """Wall and CPU seconds of ``steps`` steps with random actions drawn before the clock starts."""
+    actions = _random_actions(rng, runner, steps)
+    t0, c0 = time.perf_counter(), time.process_time()
+    for a in actions:
+        runner.step(a)
+    return {"wall": time.perf_counter() - t0, "cpu": time.process_time() - c0, "steps": steps}
 
 
 def _random_actions(rng, runner, steps: int) -> list[dict]:
